@@ -1,0 +1,1 @@
+//! Library side of the `waterfall` command: scenes, runs and outputs.

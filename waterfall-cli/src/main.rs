@@ -1,0 +1,2 @@
+//! The `waterfall` command.
+fn main() {}
