@@ -1,1 +1,4 @@
-//! Library side of the `waterfall` command: scenes, runs and outputs.
+//! Library side of the `waterfall` command: scenes, runs, outputs, pictures and charts.
+
+pub mod charts;
+pub mod render;
