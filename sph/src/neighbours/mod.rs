@@ -1,0 +1,267 @@
+//! Fixed-radius neighbour search behind one interface, [`NeighbourSearch`].
+//!
+//! Three implementations return **exactly the same sets**:
+//! - [`CellList`]: a uniform grid of cells of edge ≥ h, particles sorted by
+//!   cell with a counting sort, queries in parallel (rayon) over the 3^(D−1)
+//!   contiguous rows of neighbouring cells;
+//! - [`KdTree`]: kiddo 6's `ImmutableKdTree` (radius queries in h²);
+//! - [`BruteForce`]: the O(N²) reference, for tests.
+//!
+//! # Convention
+//! Point `j` is a neighbour of query `i` when `|x_i − x_j|² < h²` (strict),
+//! evaluated by [`is_neighbour`] in the precision `T` of the positions by all
+//! three searches (the KD-tree pre-selects with a slightly larger radius and
+//! then applies the same predicate), so the sets agree bit for bit, including
+//! points exactly on cell faces and at distance exactly h (excluded; every
+//! kernel in this crate vanishes there). **A particle is its own neighbour**
+//! (`r = 0 < h`): the density sum needs the self term, and every kernel
+//! gradient here is zero at `r = 0`. Duplicate points are neighbours of each
+//! other.
+//!
+//! The result is a compact CSR list, [`NeighbourList`]: `offsets` (N + 1) and
+//! `u32` indices, row `i` listing the neighbours of query `i` in an
+//! unspecified but deterministic order (sort with [`NeighbourList::sort_rows`]).
+//!
+//! # Memory locality
+//! [`locality_permutation`] computes an ordering of the particles (by cell in
+//! Morton order, or row-major) that the solver applies to all its per-particle
+//! arrays every few steps with [`permute`]; the searches then read nearly
+//! contiguous memory.
+
+mod brute;
+mod cell_list;
+mod kd_tree;
+
+pub use brute::BruteForce;
+pub use cell_list::{CellList, CellOrder, locality_permutation};
+pub use kd_tree::KdTree;
+
+use crate::Real;
+use crate::error::{Result, SphError};
+use nalgebra::SVector;
+
+/// The neighbour predicate shared by all searches: `|a − b|² < h²`.
+///
+/// `h2` is the squared radius (m²). Evaluated in `T` exactly as written, so
+/// every search gives the same answer at the boundary.
+#[inline(always)]
+pub fn is_neighbour<T: Real, const D: usize>(a: &SVector<T, D>, b: &SVector<T, D>, h2: T) -> bool {
+    let mut s = T::zero();
+    for k in 0..D {
+        let d = a[k] - b[k];
+        s += d * d;
+    }
+    s < h2
+}
+
+/// A neighbour list in compressed sparse row (CSR) form.
+///
+/// Row `i` (the neighbours of query `i`) is `indices[offsets[i]..offsets[i + 1]]`.
+/// Rows include the query itself when the query is one of the indexed points
+/// (see the module docs). Reuse one list across steps: its buffers are kept.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct NeighbourList {
+    offsets: Vec<usize>,
+    indices: Vec<u32>,
+}
+
+impl NeighbourList {
+    /// An empty list.
+    pub fn new() -> Self {
+        Self {
+            offsets: vec![0],
+            indices: Vec::new(),
+        }
+    }
+
+    /// Builds a list from rows (for tests and small inputs).
+    pub fn from_rows(rows: &[Vec<u32>]) -> Self {
+        let mut l = Self::new();
+        for r in rows {
+            l.indices.extend_from_slice(r);
+            l.offsets.push(l.indices.len());
+        }
+        l
+    }
+
+    /// The number of rows (queries).
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The neighbours of query `i`.
+    #[inline(always)]
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// The total number of (query, neighbour) pairs, self pairs included.
+    pub fn num_pairs(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// The row offsets (length `len() + 1`).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// All neighbour indices, row after row.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+
+    /// Iterates over the rows.
+    pub fn rows(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.offsets
+            .windows(2)
+            .map(move |w| &self.indices[w[0]..w[1]])
+    }
+
+    /// Sorts every row by index (in parallel), for a canonical order.
+    pub fn sort_rows(&mut self) {
+        use rayon::prelude::*;
+        let mut slices = split_rows(&self.offsets, &mut self.indices);
+        slices.par_iter_mut().for_each(|s| s.sort_unstable());
+    }
+
+    /// Replaces the content with `rows` given as per-chunk buffers: `counts`
+    /// holds the row lengths of all rows, `chunks` the concatenated indices of
+    /// consecutive rows. Used by the parallel searches.
+    pub(crate) fn assemble(&mut self, counts: &[u32], chunks: &[Vec<u32>]) {
+        use rayon::prelude::*;
+        self.offsets.clear();
+        self.offsets.reserve(counts.len() + 1);
+        let mut acc = 0usize;
+        self.offsets.push(0);
+        for &c in counts {
+            acc += c as usize;
+            self.offsets.push(acc);
+        }
+        self.indices.resize(acc, 0);
+        // Split the output into one slice per chunk and copy in parallel.
+        let mut parts: Vec<&mut [u32]> = Vec::with_capacity(chunks.len());
+        let mut rest: &mut [u32] = &mut self.indices;
+        for c in chunks {
+            let (a, b) = rest.split_at_mut(c.len());
+            parts.push(a);
+            rest = b;
+        }
+        parts
+            .into_par_iter()
+            .zip(chunks.par_iter())
+            .for_each(|(dst, src)| dst.copy_from_slice(src));
+    }
+}
+
+/// Splits `indices` into one mutable slice per row.
+fn split_rows<'a>(offsets: &[usize], indices: &'a mut [u32]) -> Vec<&'a mut [u32]> {
+    let mut out = Vec::with_capacity(offsets.len().saturating_sub(1));
+    let mut rest = indices;
+    for w in offsets.windows(2) {
+        let (a, b) = rest.split_at_mut(w[1] - w[0]);
+        out.push(a);
+        rest = b;
+    }
+    out
+}
+
+/// A fixed-radius neighbour search: index a set of points once, then query.
+///
+/// See the module docs for the neighbour convention (`r² < h²`, self included).
+pub trait NeighbourSearch<T: Real, const D: usize>: Send + Sync {
+    /// Indexes `points` (m) for queries of radius `h` (m). Errors on a
+    /// non-finite point, `h ≤ 0`, or more than `u32::MAX` points.
+    fn build(&mut self, points: &[SVector<T, D>], h: T) -> Result<()>;
+
+    /// For every query position (m), writes into row `i` of `out` the indices
+    /// of the indexed points `j` with `|q_i − x_j|² < h²`.
+    fn query(&self, queries: &[SVector<T, D>], out: &mut NeighbourList) -> Result<()>;
+
+    /// Builds on `points` and queries the same points: the usual SPH step.
+    fn search(&mut self, points: &[SVector<T, D>], h: T, out: &mut NeighbourList) -> Result<()> {
+        self.build(points, h)?;
+        self.query(points, out)
+    }
+
+    /// A short name for reports and benchmarks.
+    fn name(&self) -> &'static str;
+}
+
+/// Validates the inputs common to every search.
+pub(crate) fn check_points<T: Real, const D: usize>(
+    points: &[SVector<T, D>],
+    field: &'static str,
+) -> Result<()> {
+    crate::error::check_dim(D)?;
+    if points.len() > u32::MAX as usize {
+        return Err(SphError::TooManyParticles {
+            count: points.len(),
+            max: u32::MAX as usize,
+        });
+    }
+    if let Some(index) = points
+        .iter()
+        .position(|p| p.iter().any(|c| !c.to_f64().is_finite()))
+    {
+        return Err(SphError::NonFinitePosition { index, field });
+    }
+    Ok(())
+}
+
+/// The number of queries handled by one parallel task.
+pub(crate) const CHUNK: usize = 512;
+
+/// Applies a permutation to a per-particle array: `out[k] = data[perm[k]]`.
+///
+/// `perm` is a permutation of `0..data.len()` as returned by
+/// [`locality_permutation`]; apply the same one to every per-particle array.
+pub fn permute<X: Clone + Send + Sync>(perm: &[u32], data: &[X]) -> Result<Vec<X>> {
+    use rayon::prelude::*;
+    if perm.len() != data.len() {
+        return Err(SphError::LengthMismatch {
+            name: "perm",
+            got: perm.len(),
+            expected: data.len(),
+        });
+    }
+    if let Some(bad) = perm.iter().find(|&&p| p as usize >= data.len()) {
+        return Err(SphError::invalid(
+            "perm",
+            format!("contains index {bad}"),
+            "indices < data.len()",
+        ));
+    }
+    Ok(perm.par_iter().map(|&p| data[p as usize].clone()).collect())
+}
+
+/// Runs `row(i, buf)` for every query `i` in parallel chunks and assembles the
+/// rows into `out`. `row` appends the neighbours of query `i` to `buf`.
+pub(crate) fn run_queries<F>(n: usize, out: &mut NeighbourList, row: F)
+where
+    F: Fn(usize, &mut Vec<u32>) + Sync,
+{
+    use rayon::prelude::*;
+    let n_chunks = n.div_ceil(CHUNK);
+    let mut counts = vec![0u32; n];
+    let chunks: Vec<Vec<u32>> = counts
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(c, cnt)| {
+            let start = c * CHUNK;
+            let mut buf = Vec::with_capacity(cnt.len() * 48);
+            for (k, slot) in cnt.iter_mut().enumerate() {
+                let before = buf.len();
+                row(start + k, &mut buf);
+                *slot = (buf.len() - before) as u32;
+            }
+            buf
+        })
+        .collect();
+    debug_assert_eq!(chunks.len(), n_chunks);
+    out.assemble(&counts, &chunks);
+}
