@@ -8,6 +8,7 @@ pub use nalgebra;
 pub mod error;
 pub mod kernels;
 pub mod neighbours;
+pub mod operators;
 pub mod real;
 
 pub use error::{Result, SphError};
@@ -16,4 +17,5 @@ pub use neighbours::{
     BruteForce, CellList, CellOrder, KdTree, NeighbourList, NeighbourSearch, is_neighbour,
     locality_permutation, permute,
 };
+pub use operators::Particles;
 pub use real::Real;
