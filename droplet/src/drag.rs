@@ -1,0 +1,540 @@
+//! Drag laws: the drag coefficient C_d of a drop as a function of its Reynolds number
+//! Re = ρ_a |u_a − u_p| D / μ_a (and, for deformed drops, of its Weber number), behind one
+//! interface, [`DragLaw`], and one runtime choice, [`Drag`].
+//!
+//! Every law is written as the product C_d·Re, which stays finite as Re → 0 (Stokes:
+//! C_d·Re = 24). With it the drag acceleration of Eqs. (11)–(12) is
+//!
+//! ```text
+//! F_r / m = k (u_a − u_p),   k(s) = α · (C_d Re)(β s),   α = 3 μ_a / (4 ρ_p D²),   β = ρ_a D / μ_a
+//! ```
+//!
+//! with s = |u_a − u_p| the slip speed (m/s), k the drag rate (1/s), α (1/s) and β (s/m)
+//! the per-drop scales held in [`DragScales`]. The paper's constant coefficient C_r is the
+//! law [`ConstantCr`] (C_d·Re = C_r Re, so k = α β C_r s).
+//!
+//! | law | C_d(Re) | stated validity |
+//! |---|---|---|
+//! | [`ConstantCr`] | C_r | Newton regime, 10³ ≲ Re ≲ 2·10⁵ for a rigid sphere (C_r ≈ 0.44) |
+//! | [`Stokes`] | 24/Re | Re ≤ 0.3 |
+//! | [`SchillerNaumann`] | 24/Re (1 + 0.15 Re^0.687); 0.44 above Re = 1000 | Re ≤ 1000 / > 1000 |
+//! | [`CliftGauvin`] | 24/Re (1 + a Re^b) + c/(1 + A Re^−e) | up to the drag crisis, Re ≲ 2·10⁵ |
+//! | [`Morrison`] | 24/Re + 2.6 (Re/5)/(1+(Re/5)^1.52) + 0.411 (Re/263000)^−7.94/(1+(Re/263000)^−8) + Re^0.8/461000 | Re ≤ 10⁶ |
+//! | [`DeformedDrop`] | C_d,sphere (1 + 2.632 y), y = min(We/24, 1) | water drops in air, D ≲ 6 mm (y < 1) |
+
+use std::sync::Arc;
+
+use crate::error::{DropletError, positive};
+use crate::real::{Real, lit, to_f64};
+
+/// Per-drop scales of the drag rate k(s) = α (C_d Re)(β s) (see the [module](self) docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DragScales<T> {
+    /// α = 3 μ_a / (4 ρ_p D²) (1/s).
+    pub alpha: T,
+    /// β = ρ_a D / μ_a (s/m): Re = β s.
+    pub beta: T,
+    /// We/Re² = μ_a² / (ρ_a D σ) (dimensionless), so that the Weber number
+    /// We = ρ_a s² D / σ = Re² · `we_per_re2`.
+    pub we_per_re2: T,
+}
+
+impl<T: Real> DragScales<T> {
+    /// Scales of a drop of diameter `d` (m) and density `rho_p` (kg/m³) with surface tension
+    /// `sigma` (N/m) in air of density `rho_a` (kg/m³) and viscosity `mu` (Pa·s).
+    #[inline(always)]
+    pub fn new(d: T, rho_p: T, sigma: T, rho_a: T, mu: T) -> Self {
+        let alpha = lit::<T>(0.75) * mu / (rho_p * d * d);
+        let beta = rho_a * d / mu;
+        let we_per_re2 = mu * mu / (rho_a * d * sigma);
+        Self {
+            alpha,
+            beta,
+            we_per_re2,
+        }
+    }
+
+    /// Drag rate k = α (C_d Re)(β s) (1/s) at slip speed `s` (m/s), for `law`.
+    #[inline(always)]
+    pub fn rate<L: DragLaw<T> + ?Sized>(&self, law: &L, s: T) -> T {
+        self.alpha * law.cd_re(self.beta * s, self.we_per_re2).0
+    }
+}
+
+/// A drag law: C_d·Re as a function of the Reynolds number.
+///
+/// Only [`DragLaw::cd_re`] is required. The default solvers work for any law whose drag force
+/// (∝ C_d Re²) grows with the slip speed; laws with a closed form override them.
+pub trait DragLaw<T: Real>: Send + Sync {
+    /// Returns `(C_d·Re, Re · d(C_d·Re)/dRe)` at Reynolds number `re ≥ 0`, where the Weber
+    /// number is We = re² · `we_per_re2` (used only by deformation-corrected laws).
+    fn cd_re(&self, re: T, we_per_re2: T) -> (T, T);
+
+    /// The drag coefficient C_d (dimensionless) at `re > 0`.
+    fn drag_coefficient(&self, re: T, we_per_re2: T) -> T {
+        self.cd_re(re, we_per_re2).0 / re
+    }
+
+    /// A short name for tables (for example `"Schiller-Naumann"`).
+    fn name(&self) -> String;
+
+    /// Solves the drag-implicit (backward Euler) speed equation s + h·k(s)·s = r for s ≥ 0,
+    /// with `h` the step (s), `r ≥ 0` (m/s). Default: Newton's method safeguarded by
+    /// bisection in the bracket [r/(1 + h k(r)), r].
+    fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        newton_implicit(self, r, h, sc)
+    }
+
+    /// Solves the terminal condition k(s)·s = `g_eff` (m/s²) for the slip speed s (m/s).
+    /// Default: bisection after doubling an upper bracket from 1 m/s up to 10⁶ m/s; `None` if
+    /// no bracket is found.
+    fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
+        bisect_terminal(self, g_eff, sc)
+    }
+}
+
+fn newton_implicit<T: Real, L: DragLaw<T> + ?Sized>(law: &L, r: T, h: T, sc: &DragScales<T>) -> T {
+    if r <= T::zero() {
+        return T::zero();
+    }
+    let ha = h * sc.alpha;
+    let g = |s: T| {
+        let (c, c1) = law.cd_re(sc.beta * s, sc.we_per_re2);
+        (s + ha * c * s - r, T::one() + ha * (c + c1))
+    };
+    // k is non-decreasing in s, so s0 = r / (1 + h k(r)) is a lower bound of the root and
+    // r an upper bound.
+    let mut lo = r / (T::one() + ha * law.cd_re(sc.beta * r, sc.we_per_re2).0);
+    let mut hi = r;
+    let mut s = lo;
+    let tol = lit::<T>(4.0) * T::default_epsilon();
+    for _ in 0..60 {
+        let (f, df) = g(s);
+        if f == T::zero() {
+            return s;
+        }
+        if f < T::zero() {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let mut next = s - f / df;
+        if !(next > lo && next < hi) {
+            next = lo + (hi - lo) * lit(0.5);
+        }
+        if (next - s).abs() <= tol * next || hi - lo <= tol * hi {
+            return next;
+        }
+        s = next;
+    }
+    s
+}
+
+fn bisect_terminal<T: Real, L: DragLaw<T> + ?Sized>(
+    law: &L,
+    g_eff: T,
+    sc: &DragScales<T>,
+) -> Option<T> {
+    let f = |s: T| sc.rate(law, s) * s - g_eff;
+    let mut lo = T::zero();
+    let mut hi = T::one();
+    let max = lit::<T>(1.0e6);
+    while f(hi) < T::zero() {
+        lo = hi;
+        hi *= lit(2.0);
+        if hi > max {
+            return None;
+        }
+    }
+    let tol = lit::<T>(2.0) * T::default_epsilon();
+    for _ in 0..200 {
+        let mid = lo + (hi - lo) * lit(0.5);
+        if mid <= lo || mid >= hi || hi - lo <= tol * hi {
+            break;
+        }
+        if f(mid) < T::zero() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo + (hi - lo) * lit(0.5))
+}
+
+/// The paper's constant drag coefficient C_r (Eq. 12): C_d = C_r, so C_d·Re = C_r·Re and the
+/// drag is quadratic in the slip speed.
+///
+/// Valid where a sphere's C_d is flat, the Newton regime 10³ ≲ Re ≲ 2·10⁵ (C_d ≈ 0.44), and as a
+/// fit over a narrow band of drop sizes elsewhere (see `docs/droplet.md`). Terminal speed in
+/// closed form: v_t = √(4 g D (ρ_p − ρ_a) / (3 ρ_a C_r)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantCr<T> {
+    cr: T,
+}
+
+impl<T: Real> ConstantCr<T> {
+    /// C_r of a rigid sphere in the Newton regime, 0.44.
+    pub const NEWTON: f64 = 0.44;
+
+    /// The law C_d = `cr` (dimensionless).
+    ///
+    /// # Errors
+    /// [`DropletError::InvalidParameter`] unless `cr` is finite and > 0.
+    pub fn new(cr: T) -> Result<Self, DropletError> {
+        positive("drag coefficient C_r", to_f64(cr))?;
+        Ok(Self { cr })
+    }
+
+    /// The coefficient C_r.
+    pub fn cr(&self) -> T {
+        self.cr
+    }
+}
+
+impl<T: Real> DragLaw<T> for ConstantCr<T> {
+    #[inline(always)]
+    fn cd_re(&self, re: T, _: T) -> (T, T) {
+        (self.cr * re, self.cr * re)
+    }
+
+    fn name(&self) -> String {
+        format!("constant C_r = {:.3}", to_f64(self.cr))
+    }
+
+    /// Closed form: s + h α β C_r s² = r ⇒ s = 2r / (1 + √(1 + 4 h α β C_r r)).
+    #[inline(always)]
+    fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        let c = h * sc.alpha * sc.beta * self.cr;
+        lit::<T>(2.0) * r / (T::one() + (T::one() + lit::<T>(4.0) * c * r).sqrt())
+    }
+
+    /// Closed form: s = √(g_eff / (α β C_r)).
+    fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
+        Some((g_eff / (sc.alpha * sc.beta * self.cr)).sqrt())
+    }
+}
+
+/// Stokes drag, C_d = 24/Re (C_d·Re = 24): linear in the slip speed, drag rate
+/// k = 18 μ_a / (ρ_p D²) = 1/τ with τ = ρ_p D² / (18 μ_a) the Stokes relaxation time.
+///
+/// Valid for Re ≤ 0.3 (a water drop in air up to D ≈ 40 µm). Terminal speed in closed form:
+/// v_t = (ρ_p − ρ_a) g D² / (18 μ_a).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stokes;
+
+impl<T: Real> DragLaw<T> for Stokes {
+    #[inline(always)]
+    fn cd_re(&self, _re: T, _: T) -> (T, T) {
+        (lit(24.0), T::zero())
+    }
+
+    fn name(&self) -> String {
+        "Stokes".into()
+    }
+
+    /// Closed form: s = r / (1 + 24 h α).
+    #[inline(always)]
+    fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        r / (T::one() + lit::<T>(24.0) * h * sc.alpha)
+    }
+
+    /// Closed form: s = g_eff / (24 α).
+    fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
+        Some(g_eff / (lit::<T>(24.0) * sc.alpha))
+    }
+}
+
+/// Schiller & Naumann (1933): C_d = 24/Re (1 + 0.15 Re^0.687) for Re ≤ 1000, C_d = 0.44 above.
+///
+/// Valid for a rigid sphere, Re ≤ 1000 (and the constant 0.44 up to Re ≈ 2·10⁵). Reference:
+/// Schiller L., Naumann A. (1933) Z. Ver. Dtsch. Ing. 77:318; the form as in OpenFOAM's
+/// `SchillerNaumannDragForce` (without its Re < 1 switch to pure Stokes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SchillerNaumann;
+
+impl<T: Real> DragLaw<T> for SchillerNaumann {
+    #[inline(always)]
+    fn cd_re(&self, re: T, _: T) -> (T, T) {
+        if re <= lit(1000.0) {
+            let p = re.powf(lit(0.687));
+            (
+                lit::<T>(24.0) * (T::one() + lit::<T>(0.15) * p),
+                lit::<T>(24.0 * 0.15 * 0.687) * p,
+            )
+        } else {
+            (lit::<T>(0.44) * re, lit::<T>(0.44) * re)
+        }
+    }
+
+    fn name(&self) -> String {
+        "Schiller-Naumann".into()
+    }
+}
+
+/// Clift & Gauvin (1970): C_d = 24/Re (1 + a Re^b) + c / (1 + A Re^(−e)).
+///
+/// Two published coefficient sets: [`CliftGauvin::classic`] (a = 0.15, b = 0.687, c = 0.42,
+/// A = 4.25·10⁴, e = 1.16; Clift R., Gauvin W.H. (1970) Proc. Chemeca 70, 14–28) and
+/// [`CliftGauvin::barati`] (a = 0.152, b = 0.677, c = 0.417, A = 5070, e = 0.94, as rendered by
+/// Barati et al. (2014) Powder Technol. 257:11–19 and the `fluids` library; its
+/// `Clift_Gauvin(200) = 0.7905400398000133`). Valid up to the drag crisis, Re ≲ 2·10⁵.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CliftGauvin<T> {
+    a: T,
+    b: T,
+    c: T,
+    big_a: T,
+    e: T,
+}
+
+impl<T: Real> CliftGauvin<T> {
+    /// Clift & Gauvin's (1970) coefficients: a = 0.15, b = 0.687, c = 0.42, A = 4.25·10⁴, e = 1.16.
+    pub fn classic() -> Self {
+        Self {
+            a: lit(0.15),
+            b: lit(0.687),
+            c: lit(0.42),
+            big_a: lit(4.25e4),
+            e: lit(1.16),
+        }
+    }
+
+    /// The form given by Barati et al. (2014): a = 0.152, b = 0.677, c = 0.417, A = 5070, e = 0.94.
+    pub fn barati() -> Self {
+        Self {
+            a: lit(0.152),
+            b: lit(0.677),
+            c: lit(0.417),
+            big_a: lit(5070.0),
+            e: lit(0.94),
+        }
+    }
+}
+
+impl<T: Real> DragLaw<T> for CliftGauvin<T> {
+    #[inline(always)]
+    fn cd_re(&self, re: T, _: T) -> (T, T) {
+        let p = re.powf(self.b);
+        let q = re.powf(self.e);
+        let t1 = lit::<T>(24.0) * (T::one() + self.a * p);
+        let h1 = lit::<T>(24.0) * self.a * self.b * p;
+        // c Re / (1 + A Re^-e) = c Re q / (q + A), finite at Re = 0.
+        let den = q + self.big_a;
+        let t2 = self.c * re * q / den;
+        let h2 = t2 * (T::one() + self.e * self.big_a / den);
+        (t1 + t2, h1 + h2)
+    }
+
+    fn name(&self) -> String {
+        if to_f64(self.big_a) > 1.0e4 {
+            "Clift-Gauvin 1970".into()
+        } else {
+            "Clift-Gauvin (Barati)".into()
+        }
+    }
+}
+
+/// Morrison (2013): C_d = 24/Re + 2.6 (Re/5)/(1 + (Re/5)^1.52)
+/// + 0.411 (Re/263000)^−7.94 / (1 + (Re/263000)^−8) + Re^0.8/461000.
+///
+/// Valid for Re ≤ 10⁶, including the drag crisis. Reference: Morrison F.A. (2013) *An
+/// Introduction to Fluid Mechanics*, Cambridge University Press; `fluids`:
+/// `Morrison(200) = 0.767731559965325`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Morrison;
+
+impl<T: Real> DragLaw<T> for Morrison {
+    #[inline(always)]
+    fn cd_re(&self, re: T, _: T) -> (T, T) {
+        let p = re / lit(5.0);
+        let p152 = p.powf(lit(1.52));
+        let t2 = lit::<T>(2.6) * re * p / (T::one() + p152);
+        let h2 = t2 * (lit::<T>(2.0) - lit::<T>(1.52) * p152 / (T::one() + p152));
+        // 0.411 r^-7.94 / (1 + r^-8) = 0.411 r^0.06 / (r^8 + 1): no overflow at small Re.
+        let r = re / lit(263000.0);
+        let r8 = r.powi(8);
+        let t3 = lit::<T>(0.411) * re * r.powf(lit(0.06)) / (r8 + T::one());
+        let h3 = t3 * (lit::<T>(1.06) - lit::<T>(8.0) * r8 / (r8 + T::one()));
+        let t4 = re.powf(lit(1.8)) / lit(461000.0);
+        let h4 = lit::<T>(1.8) * t4;
+        (lit::<T>(24.0) + t2 + t3 + t4, h2 + h3 + h4)
+    }
+
+    fn name(&self) -> String {
+        "Morrison".into()
+    }
+}
+
+/// Drag of a drop flattened by the air stream: C_d = C_d,sphere (1 + 2.632 y), after Liu,
+/// Mather & Reitz (1993) "Modeling the effects of drop drag and breakup on fuel sprays", SAE
+/// 930072, with the steady distortion of the Taylor-analogy model (O'Rourke & Amsden 1987),
+/// y = We_r / 12 = We / 24 (We = ρ_a s² D / σ), capped at y = 1 (breakup).
+///
+/// Valid for falling water drops up to D ≈ 6 mm (y < 1); below 1 mm y < 0.03 and the law is its
+/// sphere law. The sphere law is a parameter; [`DeformedDrop::clift_gauvin`] uses
+/// [`CliftGauvin::classic`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeformedDrop<L> {
+    sphere: L,
+}
+
+impl<L> DeformedDrop<L> {
+    /// The deformation correction applied on top of the sphere law `sphere`.
+    pub fn new(sphere: L) -> Self {
+        Self { sphere }
+    }
+
+    /// The underlying sphere law.
+    pub fn sphere(&self) -> &L {
+        &self.sphere
+    }
+}
+
+impl<T: Real> DeformedDrop<CliftGauvin<T>> {
+    /// The correction on top of Clift & Gauvin (1970).
+    pub fn clift_gauvin() -> Self {
+        Self::new(CliftGauvin::classic())
+    }
+}
+
+impl<T: Real, L: DragLaw<T> + ?Sized> DragLaw<T> for Box<L> {
+    #[inline(always)]
+    fn cd_re(&self, re: T, we_per_re2: T) -> (T, T) {
+        (**self).cd_re(re, we_per_re2)
+    }
+
+    fn name(&self) -> String {
+        (**self).name()
+    }
+
+    fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        (**self).implicit_slip_speed(r, h, sc)
+    }
+
+    fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
+        (**self).terminal_slip_speed(g_eff, sc)
+    }
+}
+
+impl<T: Real, L: DragLaw<T>> DragLaw<T> for DeformedDrop<L> {
+    #[inline(always)]
+    fn cd_re(&self, re: T, we_per_re2: T) -> (T, T) {
+        let (g, h) = self.sphere.cd_re(re, we_per_re2);
+        let y = re * re * we_per_re2 / lit(24.0);
+        let k = lit::<T>(2.632);
+        if y < T::one() {
+            let f = T::one() + k * y;
+            (g * f, h * f + g * k * lit(2.0) * y)
+        } else {
+            let f = T::one() + k;
+            (g * f, h * f)
+        }
+    }
+
+    fn name(&self) -> String {
+        format!("deformed drop ({})", self.sphere.name())
+    }
+}
+
+/// The drag law as a runtime choice. Stepping a [`crate::Spray`] dispatches on it once per step
+/// and runs a loop specialised for the law.
+#[derive(Clone)]
+pub enum Drag<T: Real> {
+    /// The paper's constant coefficient C_r.
+    Constant(ConstantCr<T>),
+    /// C_d = 24/Re.
+    Stokes,
+    /// Schiller & Naumann (1933).
+    SchillerNaumann,
+    /// Clift & Gauvin (1970), either coefficient set.
+    CliftGauvin(CliftGauvin<T>),
+    /// Morrison (2013).
+    Morrison,
+    /// A sphere law with the flattening correction of Liu et al. (1993).
+    Deformed(DeformedDrop<Box<Drag<T>>>),
+    /// Any other law (dispatched dynamically).
+    Custom(Arc<dyn DragLaw<T>>),
+}
+
+impl<T: Real> std::fmt::Debug for Drag<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Drag({})", self.name())
+    }
+}
+
+impl<T: Real> Drag<T> {
+    /// The paper's constant coefficient C_d = `cr`.
+    ///
+    /// # Errors
+    /// [`DropletError::InvalidParameter`] unless `cr` is finite and > 0.
+    pub fn constant(cr: T) -> Result<Self, DropletError> {
+        Ok(Self::Constant(ConstantCr::new(cr)?))
+    }
+
+    /// Every built-in law (the constant one with C_r = `cr`), for comparison tables.
+    ///
+    /// # Errors
+    /// As [`Drag::constant`].
+    pub fn all(cr: T) -> Result<Vec<Self>, DropletError> {
+        Ok(vec![
+            Self::constant(cr)?,
+            Self::Stokes,
+            Self::SchillerNaumann,
+            Self::CliftGauvin(CliftGauvin::classic()),
+            Self::CliftGauvin(CliftGauvin::barati()),
+            Self::Morrison,
+            Self::deformed(Self::CliftGauvin(CliftGauvin::barati())),
+            Self::deformed(Self::Morrison),
+        ])
+    }
+
+    /// The sphere law `sphere` with the flattening correction of [`DeformedDrop`].
+    pub fn deformed(sphere: Drag<T>) -> Self {
+        Self::Deformed(DeformedDrop::new(Box::new(sphere)))
+    }
+}
+
+macro_rules! dispatch {
+    ($self:expr, $law:ident => $e:expr) => {
+        match $self {
+            $crate::drag::Drag::Constant($law) => $e,
+            $crate::drag::Drag::Stokes => {
+                let $law = &$crate::drag::Stokes;
+                $e
+            }
+            $crate::drag::Drag::SchillerNaumann => {
+                let $law = &$crate::drag::SchillerNaumann;
+                $e
+            }
+            $crate::drag::Drag::CliftGauvin($law) => $e,
+            $crate::drag::Drag::Morrison => {
+                let $law = &$crate::drag::Morrison;
+                $e
+            }
+            $crate::drag::Drag::Deformed($law) => $e,
+            $crate::drag::Drag::Custom($law) => {
+                let $law = &**$law;
+                $e
+            }
+        }
+    };
+}
+pub(crate) use dispatch;
+
+impl<T: Real> DragLaw<T> for Drag<T> {
+    fn cd_re(&self, re: T, we_per_re2: T) -> (T, T) {
+        dispatch!(self, l => l.cd_re(re, we_per_re2))
+    }
+
+    fn name(&self) -> String {
+        dispatch!(self, l => DragLaw::<T>::name(l))
+    }
+
+    fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        dispatch!(self, l => l.implicit_slip_speed(r, h, sc))
+    }
+
+    fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
+        dispatch!(self, l => l.terminal_slip_speed(g_eff, sc))
+    }
+}
