@@ -10,6 +10,7 @@ pub mod kernels;
 pub mod neighbours;
 pub mod operators;
 pub mod real;
+pub mod solver;
 
 pub use error::{Result, SphError};
 pub use kernels::{CubicSpline, Kernel, Poly6, Spiky, Viscosity, WendlandC2};

@@ -1,0 +1,209 @@
+//! The lip emitter of the paper's step A2: main-stream particles injected through a rectangular
+//! opening at a set volume flow rate.
+
+use nalgebra::SVector;
+
+use super::error::{SolverError, invalid};
+use super::float::{SolverFloat, lit, to_f64};
+
+/// A rectangular opening that injects water at a volume flow rate Q and a velocity u.
+///
+/// The opening is centred at `center`, its normal is the direction of `velocity`, it spans
+/// `width` along `width_direction` (projected to be normal to the velocity) and, in 3D,
+/// `thickness` along the third direction (normal to both). In 2D the opening is a segment and
+/// `flow_rate` is per unit depth (m²/s); `thickness` is ignored.
+///
+/// Particles are placed on a lattice of the solver's spacing Δx over the opening (⌈width/Δx⌉ ×
+/// ⌈thickness/Δx⌉ points, at least one). A layer of N points carries the volume `N m / ρ0`;
+/// the emitter accumulates `Q dt` every step and releases a layer each time the accumulated
+/// volume reaches a layer's, advanced along the normal by the distance it travelled since that
+/// moment. The emitted mass is therefore `ρ0 Q t` to within one layer at all times. The layer
+/// spacing along the normal is `|u| N m / (ρ0 Q)`; it must lie within [0.5 Δx, 2 Δx]
+/// (checked at construction), i.e. Q close to `|u| × width × thickness`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LipEmitter<T, const D: usize> {
+    /// Centre of the opening, m.
+    pub center: SVector<T, D>,
+    /// Velocity of the emitted particles, m/s; its direction is the normal of the opening.
+    pub velocity: SVector<T, D>,
+    /// Direction of the opening's width (need not be unit or exactly normal to the velocity).
+    pub width_direction: SVector<T, D>,
+    /// Width of the opening, m.
+    pub width: T,
+    /// Thickness of the opening (3D only), m.
+    pub thickness: T,
+    /// Volume flow rate Q, m³/s (m²/s in 2D).
+    pub flow_rate: T,
+    /// Time at which emission starts, s.
+    pub start_time: T,
+    /// Time at which emission stops, s (`None`: never).
+    pub stop_time: Option<T>,
+}
+
+/// The emitter's prepared state inside the solver.
+#[derive(Debug, Clone)]
+pub(crate) struct EmitterState<T, const D: usize> {
+    pub spec: LipEmitter<T, D>,
+    pub normal: SVector<T, D>,
+    pub speed: T,
+    pub layer: Vec<SVector<T, D>>,
+    pub layer_volume: T,
+    pub accumulated: T,
+    pub emitted_particles: usize,
+}
+
+/// Orthonormal directions spanning the complement of `dirs` (Gram–Schmidt on the axes).
+fn complement<T: SolverFloat, const D: usize>(dirs: &[SVector<T, D>]) -> Vec<SVector<T, D>> {
+    let mut basis: Vec<SVector<T, D>> = dirs.to_vec();
+    let mut out = Vec::new();
+    while basis.len() < D {
+        let mut best: Option<SVector<T, D>> = None;
+        let mut best_norm = T::zero();
+        for k in 0..D {
+            let mut e = SVector::<T, D>::zeros();
+            e[k] = T::one();
+            for b in &basis {
+                e -= b * b.dot(&e);
+            }
+            let n = e.norm();
+            if n > best_norm {
+                best_norm = n;
+                best = Some(e / n);
+            }
+        }
+        let e = best.expect("a complement direction exists while basis.len() < D");
+        basis.push(e);
+        out.push(e);
+    }
+    out
+}
+
+impl<T: SolverFloat, const D: usize> EmitterState<T, D> {
+    pub fn new(
+        spec: LipEmitter<T, D>,
+        spacing: T,
+        particle_volume: T,
+    ) -> Result<Self, SolverError> {
+        let speed = spec.velocity.norm();
+        if !(speed > T::zero()) || !speed.is_finite() {
+            return Err(invalid(
+                "emitter.velocity",
+                to_f64(speed),
+                "speed must be finite and > 0 m/s",
+            ));
+        }
+        if !(spec.flow_rate > T::zero()) || !spec.flow_rate.is_finite() {
+            return Err(invalid(
+                "emitter.flow_rate",
+                to_f64(spec.flow_rate),
+                "must be finite and > 0 m^3/s (m^2/s in 2D)",
+            ));
+        }
+        if !(spec.width > T::zero()) || !spec.width.is_finite() {
+            return Err(invalid(
+                "emitter.width",
+                to_f64(spec.width),
+                "must be finite and > 0 m",
+            ));
+        }
+        if D == 3 && (!(spec.thickness > T::zero()) || !spec.thickness.is_finite()) {
+            return Err(invalid(
+                "emitter.thickness",
+                to_f64(spec.thickness),
+                "must be finite and > 0 m in 3D",
+            ));
+        }
+        if spec.center.iter().any(|x| !x.is_finite()) {
+            return Err(invalid(
+                "emitter.center",
+                "non-finite",
+                "must be finite (m)",
+            ));
+        }
+        let normal = spec.velocity / speed;
+        let mut w = spec.width_direction - normal * normal.dot(&spec.width_direction);
+        let wn = w.norm();
+        if !(wn > lit::<T>(1e-6) * spec.width_direction.norm()) || !wn.is_finite() {
+            return Err(invalid(
+                "emitter.width_direction",
+                "parallel to the velocity or zero",
+                "must have a component normal to the velocity",
+            ));
+        }
+        w /= wn;
+        let rest = complement(&[normal, w]);
+        let count = |len: T| -> usize {
+            let n = to_f64(len / spacing).round();
+            if n < 1.0 { 1 } else { n as usize }
+        };
+        let nw = count(spec.width);
+        let nt = if D == 3 { count(spec.thickness) } else { 1 };
+        let mut layer = Vec::with_capacity(nw * nt);
+        for it in 0..nt {
+            for iw in 0..nw {
+                let fw: T = (lit::<T>(iw as f64 + 0.5) / lit(nw as f64) - lit(0.5)) * spec.width;
+                let mut p = spec.center + w * fw;
+                if let Some(t_dir) = rest.first() {
+                    let ft: T =
+                        (lit::<T>(it as f64 + 0.5) / lit(nt as f64) - lit(0.5)) * spec.thickness;
+                    p += t_dir * ft;
+                }
+                layer.push(p);
+            }
+        }
+        let layer_volume = lit::<T>(layer.len() as f64) * particle_volume;
+        let layer_spacing = speed * layer_volume / spec.flow_rate;
+        if layer_spacing < spacing * lit(0.5) || layer_spacing > spacing * lit(2.0) {
+            return Err(invalid(
+                "emitter.flow_rate",
+                to_f64(spec.flow_rate),
+                &format!(
+                    "gives a layer spacing |u| N m/(rho0 Q) = {} m outside [0.5, 2] x the particle \
+                     spacing {} m: set flow_rate near |u| x width x thickness = {}",
+                    to_f64(layer_spacing),
+                    to_f64(spacing),
+                    to_f64(speed * layer_volume / spacing)
+                ),
+            ));
+        }
+        Ok(EmitterState {
+            spec,
+            normal,
+            speed,
+            layer,
+            layer_volume,
+            accumulated: T::zero(),
+            emitted_particles: 0,
+        })
+    }
+
+    /// Advances the emitter over `[t0, t0 + dt]` and pushes new particles (position at
+    /// t0 + dt, velocity) into `out`.
+    pub fn emit(&mut self, t0: T, dt: T, out: &mut Vec<(SVector<T, D>, SVector<T, D>)>) {
+        let t1 = t0 + dt;
+        let start = if self.spec.start_time > t0 {
+            self.spec.start_time
+        } else {
+            t0
+        };
+        let stop = match self.spec.stop_time {
+            Some(s) if s < t1 => s,
+            _ => t1,
+        };
+        if stop <= start {
+            return;
+        }
+        // Volume that crossed the opening during [start, stop]; a layer released when the
+        // accumulator reached its volume has travelled for (stop - t_release) + (t1 - stop).
+        self.accumulated += self.spec.flow_rate * (stop - start);
+        while self.accumulated >= self.layer_volume {
+            self.accumulated -= self.layer_volume;
+            let since = self.accumulated / self.spec.flow_rate + (t1 - stop);
+            let shift = self.normal * (self.speed * since);
+            for p in &self.layer {
+                out.push((p + shift, self.spec.velocity));
+            }
+            self.emitted_particles += self.layer.len();
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! The float bound of the solver and the three Müller et al. (2003) kernels in the closed forms
+//! the inner loops use (support radius h, normalised for dimension D = 2 or 3).
+
+/// The float type of the solver is the crate's [`Real`](crate::Real) (`f32` or `f64`).
+pub(crate) use crate::Real as SolverFloat;
+
+/// Converts an `f64` literal to `T`.
+#[inline(always)]
+pub(crate) fn lit<T: SolverFloat>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// Converts a `T` to `f64`.
+#[inline(always)]
+pub(crate) fn to_f64<T: SolverFloat>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
+}
+
+/// Precomputed kernel constants for support radius `h` in dimension `D`.
+///
+/// * poly6 (density, W_d): `W = k_d (h² − r²)³`, k_d = 4/(π h⁸) in 2D, 315/(64 π h⁹) in 3D.
+/// * spiky gradient (pressure, W_p): `∇W = −k_p (h − r)² x/r`, k_p = 30/(π h⁵) in 2D,
+///   45/(π h⁶) in 3D.
+/// * viscosity Laplacian (W_v): `∇²W = k_v (h − r)`, k_v = 40/(π h⁵) in 2D, 45/(π h⁶) in 3D.
+///
+/// Müller, Charypar & Gross (2003), "Particle-based fluid simulation for interactive
+/// applications", SCA; 2D constants from the same integrals over the disc.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Kernels<T> {
+    pub h: T,
+    pub h2: T,
+    pub poly6: T,
+    pub spiky_grad: T,
+    pub visc_lap: T,
+}
+
+impl<T: SolverFloat> Kernels<T> {
+    pub fn new(h: T, dim: usize) -> Self {
+        let hf = to_f64(h);
+        let pi = std::f64::consts::PI;
+        let (d, p, v) = match dim {
+            2 => (
+                4.0 / (pi * hf.powi(8)),
+                30.0 / (pi * hf.powi(5)),
+                40.0 / (pi * hf.powi(5)),
+            ),
+            _ => (
+                315.0 / (64.0 * pi * hf.powi(9)),
+                45.0 / (pi * hf.powi(6)),
+                45.0 / (pi * hf.powi(6)),
+            ),
+        };
+        Kernels {
+            h,
+            h2: h * h,
+            poly6: lit(d),
+            spiky_grad: lit(p),
+            visc_lap: lit(v),
+        }
+    }
+
+    /// poly6 W_d from the squared distance r² (m²), 1/m^D.
+    #[inline(always)]
+    pub fn w_density(&self, r2: T) -> T {
+        if r2 >= self.h2 {
+            return T::zero();
+        }
+        let q = self.h2 - r2;
+        self.poly6 * q * q * q
+    }
+
+    /// Magnitude factor f of the spiky gradient, `∇W_p(x) = −f x` (f ≥ 0, 1/m^(D+2)).
+    #[inline(always)]
+    pub fn spiky_factor(&self, r: T) -> T {
+        if r >= self.h || r <= T::zero() {
+            return T::zero();
+        }
+        let q = self.h - r;
+        self.spiky_grad * q * q / r
+    }
+
+    /// Viscosity-kernel Laplacian ∇²W_v(r), 1/m^(D+2).
+    #[inline(always)]
+    pub fn visc_laplacian(&self, r: T) -> T {
+        if r >= self.h {
+            return T::zero();
+        }
+        self.visc_lap * (self.h - r)
+    }
+}

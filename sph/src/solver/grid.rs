@@ -1,0 +1,267 @@
+//! A uniform-grid cell list with counting sort and chunked CSR neighbour lists, written for the
+//! solver's inner loops (cell size = support radius h; a particle's neighbours lie in the 3^D
+//! cells around its own).
+//!
+//! When the particles' bounding box holds few enough cells (at most 4 N + 64) the cell index
+//! is the row-major index in that box, so the particles sorted by cell are also sorted in space
+//! (the periodic re-ordering for memory locality happens at every step, as a side effect of the
+//! sort) and the three cells of a row are one contiguous range. Otherwise (a thin waterfall
+//! spread over a tall box) cells are hashed into a table of 2 N buckets (Teschner et al. 2003);
+//! the distance test discards the other cells' particles of a shared bucket.
+
+use nalgebra::SVector;
+use rayon::prelude::*;
+
+use super::float::{SolverFloat, lit, to_f64};
+
+/// Particles per chunk of the parallel loops and of the chunked CSR.
+pub(crate) const CHUNK: usize = 1024;
+
+#[derive(Debug, Clone)]
+pub(crate) struct CellList<T: SolverFloat, const D: usize> {
+    origin: SVector<T, D>,
+    inv_cell: T,
+    dims: [i64; D],
+    hashed: bool,
+    mask: usize,
+    /// Bucket b holds sorted particles `starts[b]..starts[b + 1]`.
+    starts: Vec<u32>,
+}
+
+#[inline(always)]
+fn hash<const D: usize>(c: &[i64; D], mask: usize) -> usize {
+    const P: [u64; 4] = [73_856_093, 19_349_663, 83_492_791, 2_654_435_761];
+    let mut h: u64 = 0;
+    for k in 0..D {
+        h ^= (c[k] as u64).wrapping_mul(P[k % 4]);
+    }
+    (h as usize) & mask
+}
+
+impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
+    fn default() -> Self {
+        CellList {
+            origin: SVector::zeros(),
+            inv_cell: T::one(),
+            dims: [1; D],
+            hashed: false,
+            mask: 0,
+            starts: Vec::new(),
+        }
+    }
+}
+
+impl<T: SolverFloat, const D: usize> CellList<T, D> {
+    #[inline(always)]
+    fn cell_of(&self, x: &SVector<T, D>) -> [i64; D] {
+        let mut c = [0i64; D];
+        for k in 0..D {
+            c[k] = to_f64((x[k] - self.origin[k]) * self.inv_cell).floor() as i64;
+        }
+        c
+    }
+
+    #[inline(always)]
+    fn linear(&self, c: &[i64; D]) -> usize {
+        let mut idx = 0i64;
+        for k in (0..D).rev() {
+            idx = idx * self.dims[k] + c[k];
+        }
+        idx as usize
+    }
+
+    #[inline(always)]
+    fn bucket(&self, c: &[i64; D]) -> usize {
+        if self.hashed {
+            hash(c, self.mask)
+        } else {
+            self.linear(c)
+        }
+    }
+
+    /// Builds the list for `points` and returns the permutation `perm` (sorted position k holds
+    /// original particle `perm[k]`). The caller must reorder its arrays by `perm`.
+    pub fn build(points: &[SVector<T, D>], cell: T) -> (Self, Vec<u32>) {
+        let n = points.len();
+        let (lo, hi) = points
+            .par_iter()
+            .fold(
+                || {
+                    (
+                        SVector::<T, D>::repeat(lit(f64::MAX)),
+                        SVector::<T, D>::repeat(lit(-f64::MAX)),
+                    )
+                },
+                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+            )
+            .reduce(
+                || {
+                    (
+                        SVector::<T, D>::repeat(lit(f64::MAX)),
+                        SVector::<T, D>::repeat(lit(-f64::MAX)),
+                    )
+                },
+                |(a, b), (c, d)| (a.inf(&c), b.sup(&d)),
+            );
+        let mut list = CellList {
+            origin: if n == 0 { SVector::zeros() } else { lo },
+            inv_cell: T::one() / cell,
+            dims: [1; D],
+            hashed: false,
+            mask: 0,
+            starts: Vec::new(),
+        };
+        let mut total: f64 = 1.0;
+        if n > 0 {
+            for k in 0..D {
+                let d = (to_f64((hi[k] - lo[k]) * list.inv_cell).floor() as i64 + 1).max(1);
+                list.dims[k] = d;
+                total *= d as f64;
+            }
+        }
+        let buckets = if total <= (4 * n + 64) as f64 {
+            total as usize
+        } else {
+            list.hashed = true;
+            let size = (2 * n).next_power_of_two().max(64);
+            list.mask = size - 1;
+            size
+        };
+        let keys: Vec<u32> = points
+            .par_iter()
+            .map(|p| list.bucket(&list.cell_of(p)) as u32)
+            .collect();
+        let mut starts = vec![0u32; buckets + 1];
+        for &k in &keys {
+            starts[k as usize + 1] += 1;
+        }
+        for b in 0..buckets {
+            starts[b + 1] += starts[b];
+        }
+        let mut fill = starts.clone();
+        let mut perm = vec![0u32; n];
+        for (i, &k) in keys.iter().enumerate() {
+            let slot = &mut fill[k as usize];
+            perm[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        list.starts = starts;
+        (list, perm)
+    }
+
+    /// Calls `f(range)` for ranges of sorted particles that cover the 3^D cells around `x`
+    /// (each particle at most once).
+    #[inline]
+    pub fn for_each_range(&self, x: &SVector<T, D>, mut f: impl FnMut(usize, usize)) {
+        if self.starts.len() < 2 {
+            return;
+        }
+        let c = self.cell_of(x);
+        if !self.hashed {
+            // Rows along axis 0 are contiguous: 3^(D-1) ranges.
+            let rows = 3usize.pow(D as u32 - 1);
+            'rows: for r in 0..rows {
+                let mut cc = c;
+                let mut code = r;
+                for k in 1..D {
+                    let o = (code % 3) as i64 - 1;
+                    code /= 3;
+                    cc[k] += o;
+                    if cc[k] < 0 || cc[k] >= self.dims[k] {
+                        continue 'rows;
+                    }
+                }
+                let lo0 = (c[0] - 1).max(0);
+                let hi0 = (c[0] + 1).min(self.dims[0] - 1);
+                if lo0 > hi0 {
+                    continue;
+                }
+                cc[0] = lo0;
+                let a = self.linear(&cc);
+                cc[0] = hi0;
+                let b = self.linear(&cc);
+                let s = self.starts[a] as usize;
+                let e = self.starts[b + 1] as usize;
+                if e > s {
+                    f(s, e);
+                }
+            }
+        } else {
+            let cells = 3usize.pow(D as u32);
+            let mut seen = [usize::MAX; 27];
+            let mut count = 0;
+            for r in 0..cells {
+                let mut cc = c;
+                let mut code = r;
+                for k in 0..D {
+                    cc[k] += (code % 3) as i64 - 1;
+                    code /= 3;
+                }
+                let b = hash(&cc, self.mask);
+                if seen[..count].contains(&b) {
+                    continue;
+                }
+                seen[count] = b;
+                count += 1;
+                let s = self.starts[b] as usize;
+                let e = self.starts[b + 1] as usize;
+                if e > s {
+                    f(s, e);
+                }
+            }
+        }
+    }
+}
+
+/// Neighbour lists of a chunk of `CHUNK` consecutive query particles, in CSR form.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NeighbourChunk {
+    /// Neighbours of local query q are `index[offsets[q]..offsets[q + 1]]`.
+    pub offsets: Vec<u32>,
+    pub index: Vec<u32>,
+}
+
+impl NeighbourChunk {
+    #[inline(always)]
+    pub fn of(&self, q: usize) -> &[u32] {
+        &self.index[self.offsets[q] as usize..self.offsets[q + 1] as usize]
+    }
+}
+
+/// Fills `chunks` with, for every query point, the indices of the `points` (sorted as `list`)
+/// closer than `sqrt(h2)`; `skip_self` drops index == query index (queries == points).
+pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
+    list: &CellList<T, D>,
+    points: &[SVector<T, D>],
+    queries: &[SVector<T, D>],
+    h2: T,
+    skip_self: bool,
+    chunks: &mut Vec<NeighbourChunk>,
+) {
+    let nchunks = queries.len().div_ceil(CHUNK);
+    chunks.resize_with(nchunks, NeighbourChunk::default);
+    chunks.truncate(nchunks);
+    chunks
+        .par_iter_mut()
+        .zip(queries.par_chunks(CHUNK))
+        .enumerate()
+        .for_each(|(ci, (chunk, qs))| {
+            chunk.offsets.clear();
+            chunk.index.clear();
+            chunk.offsets.push(0);
+            let base = ci * CHUNK;
+            for (q, x) in qs.iter().enumerate() {
+                let me = base + q;
+                list.for_each_range(x, |s, e| {
+                    for (j, p) in points[s..e].iter().enumerate() {
+                        let j = s + j;
+                        let d = x - p;
+                        if d.norm_squared() < h2 && !(skip_self && j == me) {
+                            chunk.index.push(j as u32);
+                        }
+                    }
+                });
+                chunk.offsets.push(chunk.index.len() as u32);
+            }
+        });
+}

@@ -1,0 +1,202 @@
+//! Solver parameters, each with its SI unit, validated once at construction.
+
+use nalgebra::SVector;
+
+use super::air::AirDrag;
+use super::error::{SolverError, invalid};
+use super::float::{SolverFloat, lit, to_f64};
+
+/// The viscosity model of the momentum equation, Eq. (5)'s `ν ∇²u` term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viscosity<T> {
+    /// Monaghan's (1992) artificial viscosity `Π_ij = −α c h μ_ij / ρ̄_ij` for approaching pairs,
+    /// `μ_ij = u_ij·x_ij / (|x_ij|² + 0.01 h²)`, with the spiky gradient; α dimensionless
+    /// (0.01–0.1). The default: it damps the acoustic noise of WCSPH and conserves momentum
+    /// exactly; it acts like a kinematic viscosity `ν ≈ α c h / (2 (D + 2))` in m²/s.
+    Artificial {
+        /// α (dimensionless).
+        alpha: T,
+    },
+    /// Müller et al. (2003): `a_i += ν Σ_j m_j 2 (u_j − u_i)/(ρ_i + ρ_j) ∇²W_v(r_ij)` with the
+    /// viscosity kernel's Laplacian; ν is the kinematic viscosity in m²/s (1.0e-6 for water at
+    /// 20 °C, usually too small to damp WCSPH noise at practical resolutions).
+    Laplacian {
+        /// Kinematic viscosity ν, m²/s.
+        kinematic: T,
+    },
+}
+
+/// Which particles feel the air drag of Eqs. (9)–(10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DragScope {
+    /// Every water-stream particle, as Eq. (9) is written in the paper.
+    AllParticles,
+    /// Free-surface and isolated particles only (those in contact with the air).
+    ExposedOnly,
+}
+
+/// Parameters of the weakly compressible SPH solver (Eqs. 1–3, 5, 9–10 of Mukai et al. 2018).
+///
+/// Build them with [`SolverParams::water`] and change fields; [`SolverParams::validate`] (called
+/// by the scene builder) checks each field against its allowed range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverParams<T, const D: usize> {
+    /// Particle spacing Δx of the initial lattice and of the emitters, m.
+    pub particle_spacing: T,
+    /// Kernel support radius over spacing, h/Δx (dimensionless), in [1.2, 4]. Default 2.
+    pub smoothing_ratio: T,
+    /// Rest density of water ρ0, kg/m³ (1000). In 2D the masses are per unit depth.
+    pub rest_density: T,
+    /// Largest flow speed expected in the scene, m/s (e.g. `sqrt(2 g H)` for a fall of H m);
+    /// sets the numerical sound speed `c = max_speed / sqrt(density_error)`.
+    pub max_speed: T,
+    /// Allowed relative density error η (dimensionless), default 0.01 (1 %).
+    pub density_error: T,
+    /// Tait exponent γ (dimensionless), default 7.
+    pub gamma: T,
+    /// Viscosity model.
+    pub viscosity: Viscosity<T>,
+    /// Whether boundary particles exert viscous friction on the fluid (no-slip walls).
+    pub wall_friction: bool,
+    /// Gravitational acceleration g, m/s² (the last axis points up: `(0, −9.81)` in 2D).
+    pub gravity: SVector<T, D>,
+    /// Air resistance of Eqs. (9)–(10); `None` for none.
+    pub air_drag: Option<AirDrag<T, D>>,
+    /// Which particles feel the air drag.
+    pub drag_scope: DragScope,
+    /// α_free of Eq. (1) (dimensionless), default 0.9.
+    pub alpha_free: T,
+    /// α_iso of Eq. (2) (dimensionless), default 0.3.
+    pub alpha_iso: T,
+    /// CFL number C_cfl in `dt ≤ C_cfl h/(c + v_max)` (dimensionless, h the support radius),
+    /// default 0.2, allowed (0, 1].
+    pub cfl_number: T,
+    /// Force number C_force in `dt ≤ C_force sqrt(h/|a|_max)`, default 0.25, allowed (0, 1].
+    pub force_number: T,
+    /// Viscous number C_visc in `dt ≤ C_visc h²/ν`, default 0.125, allowed (0, 1].
+    pub viscous_number: T,
+    /// Largest step the adaptive control takes, s (e.g. the output interval).
+    pub max_dt: T,
+    /// Blow-up detector: a step whose largest density exceeds this multiple of ρ0 fails
+    /// (dimensionless, > 1), default 1.5 (a 50 % compression in a model built for 1 %).
+    pub max_density_ratio: T,
+}
+
+impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
+    /// Water at 1000 kg/m³ with spacing `particle_spacing` (m) and expected maximum speed
+    /// `max_speed` (m/s); gravity −9.81 m/s² along the last axis; artificial viscosity α = 0.1;
+    /// no air drag; α_free = 0.9, α_iso = 0.3.
+    pub fn water(particle_spacing: T, max_speed: T) -> Self {
+        let mut g = SVector::<T, D>::zeros();
+        g[D - 1] = lit(-9.81);
+        SolverParams {
+            particle_spacing,
+            smoothing_ratio: lit(2.0),
+            rest_density: lit(1000.0),
+            max_speed,
+            density_error: lit(0.01),
+            gamma: lit(7.0),
+            viscosity: Viscosity::Artificial { alpha: lit(0.1) },
+            wall_friction: true,
+            gravity: g,
+            air_drag: None,
+            drag_scope: DragScope::AllParticles,
+            alpha_free: lit(0.9),
+            alpha_iso: lit(0.3),
+            cfl_number: lit(0.2),
+            force_number: lit(0.25),
+            viscous_number: lit(0.125),
+            max_dt: lit(0.01),
+            max_density_ratio: lit(1.5),
+        }
+    }
+
+    /// Support radius h = smoothing_ratio × Δx, m.
+    pub fn support_radius(&self) -> T {
+        self.smoothing_ratio * self.particle_spacing
+    }
+
+    /// Checks every field; the error names the field, its value and the allowed range.
+    pub fn validate(&self) -> Result<(), SolverError> {
+        if D != 2 && D != 3 {
+            return Err(invalid("D", D, "the solver runs in 2 or 3 dimensions"));
+        }
+        let pos = |name: &'static str, x: T, unit: &str| -> Result<(), SolverError> {
+            if x > T::zero() && x.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(
+                    name,
+                    to_f64(x),
+                    &format!("must be finite and > 0 {unit}"),
+                ))
+            }
+        };
+        let unit_interval = |name: &'static str, x: T| -> Result<(), SolverError> {
+            if x > T::zero() && x <= T::one() {
+                Ok(())
+            } else {
+                Err(invalid(name, to_f64(x), "must be in (0, 1]"))
+            }
+        };
+        pos("particle_spacing", self.particle_spacing, "m")?;
+        if !(self.smoothing_ratio >= lit(1.2) && self.smoothing_ratio <= lit(4.0)) {
+            return Err(invalid(
+                "smoothing_ratio",
+                to_f64(self.smoothing_ratio),
+                "h/dx must be in [1.2, 4]",
+            ));
+        }
+        pos("rest_density", self.rest_density, "kg/m^3")?;
+        pos("max_speed", self.max_speed, "m/s")?;
+        if !(self.density_error > T::zero() && self.density_error < lit(0.5)) {
+            return Err(invalid(
+                "density_error",
+                to_f64(self.density_error),
+                "must be in (0, 0.5) (0.01 = 1 %)",
+            ));
+        }
+        if !(self.gamma >= T::one() && self.gamma <= lit(15.0)) {
+            return Err(invalid("gamma", to_f64(self.gamma), "must be in [1, 15]"));
+        }
+        match self.viscosity {
+            Viscosity::Artificial { alpha } => {
+                if !(alpha >= T::zero() && alpha <= T::one()) {
+                    return Err(invalid(
+                        "viscosity.alpha",
+                        to_f64(alpha),
+                        "must be in [0, 1]",
+                    ));
+                }
+            }
+            Viscosity::Laplacian { kinematic } => {
+                if !(kinematic >= T::zero()) || !kinematic.is_finite() {
+                    return Err(invalid(
+                        "viscosity.kinematic",
+                        to_f64(kinematic),
+                        "must be finite and >= 0 m^2/s",
+                    ));
+                }
+            }
+        }
+        if self.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(invalid("gravity", "non-finite", "must be finite (m/s^2)"));
+        }
+        if let Some(a) = &self.air_drag {
+            a.validate()?;
+        }
+        super::classify::Classifier::new(self.rest_density, self.alpha_free, self.alpha_iso)?;
+        unit_interval("cfl_number", self.cfl_number)?;
+        unit_interval("force_number", self.force_number)?;
+        unit_interval("viscous_number", self.viscous_number)?;
+        pos("max_dt", self.max_dt, "s")?;
+        if !(self.max_density_ratio > T::one()) || !self.max_density_ratio.is_finite() {
+            return Err(invalid(
+                "max_density_ratio",
+                to_f64(self.max_density_ratio),
+                "must be finite and > 1",
+            ));
+        }
+        Ok(())
+    }
+}
