@@ -189,7 +189,7 @@ pub(crate) fn lattice_kernel_sum<T: SolverFloat, const D: usize>(
     sum
 }
 
-/// `(1/D) Σ_j V r_j² f(r_j)` over the same lattice with `V = 1/Σ W_d`: the trace of the
+/// `(1/D) Σ_j V r_j² f(r_j)` over the same lattice with `V = Δx^D`: the trace of the
 /// discrete gradient moment `−Σ_j V x_j ⊗ ∇W_p(x_j)` over D, which is 1 for a consistent
 /// gradient. The spiky gradient on a lattice with h = 2Δx gives about 0.77 in 2D, so a
 /// column at rest needs 1/0.77 times the hydrostatic pressure; the solver divides the spiky
@@ -198,7 +198,7 @@ pub(crate) fn lattice_gradient_moment<T: SolverFloat, const D: usize>(
     kernels: &super::float::Kernels<T>,
     dx: T,
 ) -> T {
-    let volume = T::one() / lattice_kernel_sum::<T, D>(kernels, dx);
+    let volume = dx.powi(D as i32);
     let r = to_f64(kernels.h / dx).ceil() as i64 + 1;
     let mut sum = T::zero();
     for_each_index([-r; D], [r + 1; D], |i| {

@@ -18,8 +18,15 @@ use super::float::{SolverFloat, lit, to_f64};
 /// the emitter accumulates `Q dt` every step and releases a layer each time the accumulated
 /// volume reaches a layer's, advanced along the normal by the distance it travelled since that
 /// moment. The emitted mass is therefore `ρ0 Q t` to within one layer at all times. The layer
-/// spacing along the normal is `|u| N m / (ρ0 Q)`; it must lie within [0.5 Δx, 2 Δx]
-/// (checked at construction), i.e. Q close to `|u| × width × thickness`.
+/// spacing along the normal is `|u| N Δx^D / Q`; it must equal Δx to within the solver's
+/// `density_error` (checked at construction), i.e. `Q = |u| N Δx^(D−1)`, which is
+/// `|u| × width × thickness` when width and thickness are multiples of Δx. Otherwise the
+/// emitted lattice would start compressed (in WCSPH a 1.4 % compression at c = 100 m/s is a
+/// 140 kPa pressure that blows the stream apart). While the emitter runs, particles within h
+/// downstream of the opening (and inside its rectangle) are an inflow buffer: they move at the
+/// emitter's velocity, so that the next layer always lands one spacing behind the previous one
+/// (without it, shear against the already falling stream slows the last layer and the next one
+/// is placed on top of it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LipEmitter<T, const D: usize> {
     /// Centre of the opening, m.
@@ -50,6 +57,12 @@ pub(crate) struct EmitterState<T, const D: usize> {
     pub layer_volume: T,
     pub accumulated: T,
     pub emitted_particles: usize,
+    pub width_axis: SVector<T, D>,
+    pub thickness_axis: Option<SVector<T, D>>,
+    pub buffer: T,
+    pub margin: T,
+    /// Whether the emitter emitted during the last step (the buffer holds only then).
+    pub active: bool,
 }
 
 /// Orthonormal directions spanning the complement of `dirs` (Gram–Schmidt on the axes).
@@ -83,6 +96,8 @@ impl<T: SolverFloat, const D: usize> EmitterState<T, D> {
         spec: LipEmitter<T, D>,
         spacing: T,
         particle_volume: T,
+        tolerance: T,
+        support: T,
     ) -> Result<Self, SolverError> {
         let speed = spec.velocity.norm();
         if !(speed > T::zero()) || !speed.is_finite() {
@@ -153,16 +168,19 @@ impl<T: SolverFloat, const D: usize> EmitterState<T, D> {
         }
         let layer_volume = lit::<T>(layer.len() as f64) * particle_volume;
         let layer_spacing = speed * layer_volume / spec.flow_rate;
-        if layer_spacing < spacing * lit(0.5) || layer_spacing > spacing * lit(2.0) {
+        if (layer_spacing / spacing - T::one()).abs() > tolerance {
             return Err(invalid(
                 "emitter.flow_rate",
                 to_f64(spec.flow_rate),
                 &format!(
-                    "gives a layer spacing |u| N m/(rho0 Q) = {} m outside [0.5, 2] x the particle \
-                     spacing {} m: set flow_rate near |u| x width x thickness = {}",
+                    "gives a layer spacing |u| N dx^D / Q = {} m, off the particle spacing {} m \
+                     by more than density_error = {} (the stream would start compressed or \
+                     stretched): set flow_rate = |u| N dx^(D-1) = {} with N = {} lattice points",
                     to_f64(layer_spacing),
                     to_f64(spacing),
-                    to_f64(speed * layer_volume / spacing)
+                    to_f64(tolerance),
+                    to_f64(speed * layer_volume / spacing),
+                    layer.len()
                 ),
             ));
         }
@@ -174,7 +192,33 @@ impl<T: SolverFloat, const D: usize> EmitterState<T, D> {
             layer_volume,
             accumulated: T::zero(),
             emitted_particles: 0,
+            width_axis: w,
+            thickness_axis: rest.first().copied(),
+            buffer: support,
+            margin: spacing,
+            active: false,
         })
+    }
+
+    /// Whether `x` lies in the inflow buffer: downstream of the opening by less than h and
+    /// within its rectangle (plus Δx). Particles there move at the emitter's velocity.
+    #[inline]
+    pub fn in_buffer(&self, x: &SVector<T, D>) -> bool {
+        if !self.active {
+            return false;
+        }
+        let d = x - self.spec.center;
+        let s = d.dot(&self.normal);
+        if s < -self.margin || s >= self.buffer {
+            return false;
+        }
+        if d.dot(&self.width_axis).abs() > self.spec.width * lit(0.5) + self.margin {
+            return false;
+        }
+        match &self.thickness_axis {
+            Some(t) => d.dot(t).abs() <= self.spec.thickness * lit(0.5) + self.margin,
+            None => true,
+        }
     }
 
     /// Advances the emitter over `[t0, t0 + dt]` and pushes new particles (position at
@@ -190,6 +234,7 @@ impl<T: SolverFloat, const D: usize> EmitterState<T, D> {
             Some(s) if s < t1 => s,
             _ => t1,
         };
+        self.active = stop > start;
         if stop <= start {
             return;
         }

@@ -66,7 +66,8 @@ pub struct SolverParams<T, const D: usize> {
     pub drag_scope: DragScope,
     /// α_free of Eq. (1) (dimensionless), default 0.9.
     pub alpha_free: T,
-    /// α_iso of Eq. (2) (dimensionless), default 0.3.
+    /// α_iso of Eq. (2) (dimensionless), default 0.35: a particle alone has ρ/ρ0 = 0.31 (2D)
+    /// or 0.20 (3D) at h = 2Δx, one with a neighbour at Δx about 0.45.
     pub alpha_iso: T,
     /// CFL number C_cfl in `dt ≤ C_cfl h/(c + v_max)` (dimensionless, h the support radius),
     /// default 0.2, allowed (0, 1].
@@ -85,7 +86,7 @@ pub struct SolverParams<T, const D: usize> {
 impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
     /// Water at 1000 kg/m³ with spacing `particle_spacing` (m) and expected maximum speed
     /// `max_speed` (m/s); gravity −9.81 m/s² along the last axis; artificial viscosity α = 0.1;
-    /// no air drag; α_free = 0.9, α_iso = 0.3.
+    /// no air drag; α_free = 0.9, α_iso = 0.35.
     pub fn water(particle_spacing: T, max_speed: T) -> Self {
         let mut g = SVector::<T, D>::zeros();
         g[D - 1] = lit(-9.81);
@@ -102,7 +103,7 @@ impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
             air_drag: None,
             drag_scope: DragScope::AllParticles,
             alpha_free: lit(0.9),
-            alpha_iso: lit(0.3),
+            alpha_iso: lit(0.35),
             cfl_number: lit(0.2),
             force_number: lit(0.25),
             viscous_number: lit(0.125),

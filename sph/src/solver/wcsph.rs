@@ -129,11 +129,13 @@ pub struct Solver<T: SolverFloat, const D: usize> {
     emitters: Vec<EmitterState<T, D>>,
     sinks: Vec<Sink<T, D>>,
     gradient_moment: T,
+    density_moment: T,
     time: T,
     steps: u64,
     next_id: u64,
     max_speed_now: T,
     max_accel_now: T,
+    interacting_now: usize,
     emitted_particles: u64,
     removed_particles: u64,
     left_domain: u64,
@@ -147,6 +149,7 @@ struct Stats<T> {
     max_speed: T,
     max_speed_interacting: T,
     max_accel: T,
+    interacting: usize,
 }
 
 impl<T: SolverFloat, const D: usize> Solver<T, D> {
@@ -164,7 +167,13 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             params.gamma,
         )?;
         let classifier = Classifier::new(params.rest_density, params.alpha_free, params.alpha_iso)?;
-        let mass = params.rest_density / lattice_kernel_sum::<T, D>(&kernels, dx);
+        // Lattice renormalisation of W_d: on the initial lattice Σ_j W_d Δx^D = 1 exactly, so a
+        // particle of mass m = ρ0 Δx^D sums to ρ0 and an emitted lattice at spacing Δx carries
+        // exactly the mass flow ρ0 Q (raw poly6 at h = 2Δx sums to 1.015 in 2D).
+        let dxd = dx.powi(D as i32);
+        let density_moment = lattice_kernel_sum::<T, D>(&kernels, dx) * dxd;
+        kernels.poly6 /= density_moment;
+        let mass = params.rest_density * dxd;
         let sphere = lit::<T>(6.0 / std::f64::consts::PI) * dx * dx * dx;
         let drag_diameter = params
             .air_drag
@@ -204,7 +213,13 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
 
         let mut emitters = Vec::new();
         for e in scene.emitters {
-            emitters.push(EmitterState::new(e, dx, mass / params.rest_density)?);
+            emitters.push(EmitterState::new(
+                e,
+                dx,
+                mass / params.rest_density,
+                params.density_error,
+                h,
+            )?);
         }
         let mut sinks = Vec::new();
         for s in &scene.sinks {
@@ -256,11 +271,13 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             emitters,
             sinks,
             gradient_moment,
+            density_moment,
             time: T::zero(),
             steps: 0,
             next_id: n as u64,
             max_speed_now: T::zero(),
             max_accel_now: T::zero(),
+            interacting_now: 0,
             emitted_particles: 0,
             removed_particles: 0,
             left_domain: 0,
@@ -280,6 +297,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         }
         solver.max_speed_now = stats.max_speed;
         solver.max_accel_now = stats.max_accel;
+        solver.interacting_now = stats.interacting;
         std::mem::swap(&mut solver.fluid, &mut solver.next);
         Ok(solver)
     }
@@ -459,6 +477,22 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 }
             });
 
+        // Inflow buffers of the running emitters: prescribed velocity, no acceleration.
+        if self.emitters.iter().any(|e| e.active) {
+            let emitters = &self.emitters;
+            self.next
+                .a
+                .par_iter_mut()
+                .zip(self.next.v.par_iter_mut())
+                .zip(nx.par_iter())
+                .for_each(|((a, v), x)| {
+                    if let Some(e) = emitters.iter().find(|e| e.in_buffer(x)) {
+                        *a = SVector::zeros();
+                        *v = e.spec.velocity;
+                    }
+                });
+        }
+
         // Final kick and blow-up statistics.
         let na = &self.next.a;
         let rho = &self.next.rho;
@@ -468,6 +502,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             max_speed: T::zero(),
             max_speed_interacting: T::zero(),
             max_accel: T::zero(),
+            interacting: 0,
         };
         let merge = |a: Stats<T>, b: Stats<T>| Stats {
             non_finite: a.non_finite.or(b.non_finite),
@@ -475,6 +510,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             max_speed: a.max_speed.max(b.max_speed),
             max_speed_interacting: a.max_speed_interacting.max(b.max_speed_interacting),
             max_accel: a.max_accel.max(b.max_accel),
+            interacting: a.interacting + b.interacting,
         };
         self.next
             .v
@@ -499,6 +535,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                     st.max_accel = st.max_accel.max(acc);
                     if !(fnb[ch].of(q).is_empty() && bnb[ch].of(q).is_empty()) {
                         st.max_speed_interacting = st.max_speed_interacting.max(speed);
+                        st.interacting += 1;
                     }
                 }
                 st
@@ -516,7 +553,15 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             Viscosity::Laplacian { kinematic } => kinematic,
         };
         StepLimits {
-            cfl: self.params.cfl_number * h / (c + self.max_speed_now),
+            // Sound waves need resolving only where particles interact: with none (all in
+            // free flight) the CFL limit is on the particle speed alone.
+            cfl: if self.interacting_now > 0 {
+                self.params.cfl_number * h / (c + self.max_speed_now)
+            } else if self.max_speed_now > T::zero() {
+                self.params.cfl_number * h / self.max_speed_now
+            } else {
+                inf
+            },
             viscous: if nu > T::zero() {
                 self.params.viscous_number * h * h / nu
             } else {
@@ -683,6 +728,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         self.steps += 1;
         self.max_speed_now = stats.max_speed;
         self.max_accel_now = stats.max_accel;
+        self.interacting_now = stats.interacting;
         self.emitted_particles += emitted as u64;
         self.removed_particles += removed.len() as u64;
         self.left_domain += removed
@@ -772,8 +818,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         &self.psi
     }
 
-    /// Mass of every fluid particle, kg (kg/m in 2D): `ρ0 / Σ_j W_d` over the lattice, so that
-    /// a full lattice sums to ρ0.
+    /// Mass of every fluid particle `m = ρ0 Δx^D`, kg (kg/m in 2D).
     pub fn particle_mass(&self) -> T {
         self.mass
     }
@@ -809,6 +854,12 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         self.gradient_moment
     }
 
+    /// The lattice sum `Σ_j W_d(x_j) Δx^D` of the raw poly6 kernel that W_d is divided by
+    /// (dimensionless; 1 for an exact quadrature).
+    pub fn density_moment(&self) -> T {
+        self.density_moment
+    }
+
     /// The parameters.
     pub fn params(&self) -> &SolverParams<T, D> {
         &self.params
@@ -817,6 +868,12 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     /// The air-drag diameter D_p in use, m.
     pub fn drag_diameter(&self) -> T {
         self.drag_diameter
+    }
+
+    /// Particles that had at least one fluid or boundary neighbour at the last evaluation (the
+    /// others skipped the SPH sums).
+    pub fn interacting_particles(&self) -> usize {
+        self.interacting_now
     }
 
     /// Particles emitted so far.
