@@ -94,41 +94,68 @@ impl Integrator {
 /// Step constants shared by all drops.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Consts<T> {
-    pub rho_p: T,
-    pub mu: T,
-    pub sigma: T,
-    pub rho_a: T,
-    pub g: Vector3<T>,
-    pub g_eff: Vector3<T>,
-    pub dt: T,
+    rho_p: T,
+    g: Vector3<T>,
+    g_eff: Vector3<T>,
+    dt: T,
+    /// 3 μ / (4 ρ_p): α = ca / D².
+    ca: T,
+    /// 1/μ.
+    inv_mu: T,
+    /// ρ_a/μ of the background air: β = cb D.
+    cb: T,
+    /// μ²/σ: We/Re² = cw / (ρ_a D).
+    cw: T,
+    /// μ²/(σ ρ_a) of the background air.
+    cw_bg: T,
 }
 
 impl<T: Real> Consts<T> {
     pub(crate) fn new(model: &Model<T>, dt: T) -> Self {
         let rho_a = model.air().density();
+        let rho_p = model.liquid().density();
+        let mu = model.air().viscosity();
+        let cw = mu * mu / model.liquid().surface_tension();
         Self {
-            rho_p: model.liquid().density(),
-            mu: model.air().viscosity(),
-            sigma: model.liquid().surface_tension(),
-            rho_a,
+            rho_p,
             g: model.gravity(),
             g_eff: model.reduced_gravity(rho_a),
             dt,
+            ca: lit::<T>(0.75) * mu / rho_p,
+            inv_mu: T::one() / mu,
+            cb: rho_a / mu,
+            cw,
+            cw_bg: cw / rho_a,
         }
     }
 
-    /// Local air density and reduced gravity at `x`.
+    /// Drag scales and reduced gravity of a drop of diameter `d` at `x` (`inv_d` = 1/d).
     #[inline(always)]
     fn local<A: AirField<T>>(
         &self,
         air: &A,
         x: &Vector3<T>,
-    ) -> Result<(T, Vector3<T>), DropletError> {
+        d: T,
+        inv_d: T,
+    ) -> Result<(DragScales<T>, Vector3<T>), DropletError> {
+        let alpha = self.ca * inv_d * inv_d;
         match air.density(x) {
-            None => Ok((self.rho_a, self.g_eff)),
+            None => Ok((
+                DragScales {
+                    alpha,
+                    beta: self.cb * d,
+                    we_per_re2: self.cw_bg * inv_d,
+                },
+                self.g_eff,
+            )),
             Some(r) => {
                 if r > T::zero() && r < self.rho_p {
-                    Ok((r, self.g * (T::one() - r / self.rho_p)))
+                    let sc = DragScales {
+                        alpha,
+                        beta: r * self.inv_mu * d,
+                        we_per_re2: self.cw * inv_d / r,
+                    };
+                    Ok((sc, self.g * (T::one() - r / self.rho_p)))
                 } else {
                     Err(DropletError::InvalidParameter {
                         field: "local air density from the air field (kg/m^3)",
@@ -141,11 +168,6 @@ impl<T: Real> Consts<T> {
                 }
             }
         }
-    }
-
-    #[inline(always)]
-    fn scales(&self, d: T, rho_a: T) -> DragScales<T> {
-        DragScales::new(d, self.rho_p, self.sigma, rho_a, self.mu)
     }
 }
 
@@ -171,10 +193,15 @@ pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
             -1.0 / 6227020800.0,
             1.0 / 87178291200.0,
         ];
-        let mut p2 = lit::<T>(C[12]);
-        for c in C[..12].iter().rev() {
-            p2 = p2 * z + lit::<T>(*c);
-        }
+        // Estrin's scheme: a short dependency chain instead of 13 sequential multiply-adds.
+        let c = |i: usize| lit::<T>(C[i]);
+        let z2 = z * z;
+        let z4 = z2 * z2;
+        let z8 = z4 * z4;
+        let q0 = (c(0) + c(1) * z) + (c(2) + c(3) * z) * z2;
+        let q1 = (c(4) + c(5) * z) + (c(6) + c(7) * z) * z2;
+        let q2 = (c(8) + c(9) * z) + (c(10) + c(11) * z) * z2;
+        let p2 = (q0 + q1 * z4) + (q2 + c(12) * z4) * z8;
         (e, T::one() - z * p2, p2)
     } else {
         let p1 = (T::one() - e) / z;
@@ -219,10 +246,10 @@ pub(crate) fn explicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     v: &mut Vector3<T>,
     d: T,
 ) -> Result<(), DropletError> {
-    let (rho_a, g_eff) = c.local(air, x)?;
+    let (sc, g_eff) = c.local(air, x, d, T::one() / d)?;
     let ua = air.velocity(x);
     let w = ua - *v;
-    let k = c.scales(d, rho_a).rate(law, w.norm());
+    let k = sc.rate(law, w.norm());
     let a = w * k + g_eff;
     *x += *v * c.dt;
     *v += a * c.dt;
@@ -238,11 +265,11 @@ pub(crate) fn implicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     v: &mut Vector3<T>,
     d: T,
 ) -> Result<(), DropletError> {
-    let (rho_a, g_eff) = c.local(air, x)?;
+    let (sc, g_eff) = c.local(air, x, d, T::one() / d)?;
     let ua = air.velocity(x);
     let b = *v - ua + g_eff * c.dt;
     let rb = b.norm();
-    let s = law.implicit_slip_speed(rb, c.dt, &c.scales(d, rho_a));
+    let s = law.implicit_slip_speed(rb, c.dt, &sc);
     *v = ua + rescale(b, rb, s);
     *x += *v * c.dt;
     Ok(())
@@ -259,17 +286,18 @@ pub(crate) fn exponential_midpoint<T: Real, L: DragLaw<T> + ?Sized, A: AirField<
 ) -> Result<(), DropletError> {
     let h = c.dt * lit(0.5);
     // Predictor: drag-implicit Euler over dt/2 with the air at x_n.
-    let (rho0, g0) = c.local(air, x)?;
+    let inv_d = T::one() / d;
+    let (sc0, g0) = c.local(air, x, d, inv_d)?;
     let ua0 = air.velocity(x);
     let b = *v - ua0 + g0 * h;
     let rb = b.norm();
-    let s = law.implicit_slip_speed(rb, h, &c.scales(d, rho0));
+    let s = law.implicit_slip_speed(rb, h, &sc0);
     let v_mid = ua0 + rescale(b, rb, s);
     let x_mid = *x + v_mid * h;
     // Drag rate and air frozen at the midpoint; exact solution of the frozen linear equation.
-    let (rho_m, g_m) = c.local(air, &x_mid)?;
+    let (scm, g_m) = c.local(air, &x_mid, d, inv_d)?;
     let ua_m = air.velocity(&x_mid);
-    let k = c.scales(d, rho_m).rate(law, (v_mid - ua_m).norm());
+    let k = scm.rate(law, (v_mid - ua_m).norm());
     let (e, p1, p2) = phi12(k * c.dt);
     let forcing = ua_m * k + g_m;
     let v0 = *v;

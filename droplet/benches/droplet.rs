@@ -1,0 +1,127 @@
+//! Stepping 1,000,000 drops: still air and a sampled wind field, f64 and f32.
+//!
+//! Run: `cargo bench -p waterfall-droplet -- --measurement-time 3 --warm-up-time 1`.
+//! Throughput is reported in drop-steps per second (elements/s).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use waterfall_droplet::{
+    AirField, Drag, Integrator, Model, NewDrop, Real, Spray, StillAir, nalgebra::Vector3,
+};
+
+const N: usize = 1_000_000;
+
+fn lit<T: Real>(x: f64) -> T {
+    waterfall_droplet::nalgebra::convert(x)
+}
+
+/// 1,000,000 drops, diameters log-spaced 10 µm – 2 mm, scattered over a 10 m box.
+fn spray<T: Real>(law: Drag<T>, integ: Integrator) -> Spray<T> {
+    let mut s = Spray::new(Model::water_in_air(law), integ);
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..N {
+        let d = 1.0e-5 * (200.0f64).powf(rnd());
+        s.spawn(NewDrop {
+            position: Vector3::new(lit(10.0 * rnd()), lit(10.0 * rnd()), lit(10.0 * rnd())),
+            velocity: Vector3::new(lit(rnd() - 0.5), lit(rnd() - 0.5), lit(-rnd())),
+            diameter: lit(d),
+            lifetime: lit(f64::INFINITY),
+        })
+        .expect("valid drop");
+    }
+    s
+}
+
+fn wind<T: Real>() -> impl AirField<T> {
+    |x: &Vector3<T>| {
+        Vector3::new(
+            (x.y * lit(0.7)).sin() * lit(2.0),
+            (x.x * lit(0.5)).cos() * lit(2.0),
+            (x.z * lit(0.3)).sin() * lit(0.5),
+        )
+    }
+}
+
+fn bench_case<T: Real, A: AirField<T>>(
+    c: &mut Criterion,
+    name: &str,
+    law: Drag<T>,
+    integ: Integrator,
+    air: A,
+) {
+    let mut s = spray(law, integ);
+    let dt = lit::<T>(1.0e-3);
+    let mut group = c.benchmark_group("step_1M_drops");
+    group.throughput(Throughput::Elements(N as u64));
+    group.sample_size(10);
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            let out = s.step(black_box(&air), dt).expect("step");
+            black_box(out);
+        })
+    });
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let em = Integrator::ExponentialMidpoint;
+    bench_case::<f64, _>(
+        c,
+        "f64/still/constant_cr/exp_midpoint",
+        Drag::constant(0.44).unwrap(),
+        em,
+        StillAir,
+    );
+    bench_case::<f64, _>(
+        c,
+        "f64/wind/constant_cr/exp_midpoint",
+        Drag::constant(0.44).unwrap(),
+        em,
+        wind::<f64>(),
+    );
+    bench_case::<f32, _>(
+        c,
+        "f32/still/constant_cr/exp_midpoint",
+        Drag::constant(0.44).unwrap(),
+        em,
+        StillAir,
+    );
+    bench_case::<f32, _>(
+        c,
+        "f32/wind/constant_cr/exp_midpoint",
+        Drag::constant(0.44).unwrap(),
+        em,
+        wind::<f32>(),
+    );
+    bench_case::<f64, _>(
+        c,
+        "f64/still/constant_cr/implicit_euler",
+        Drag::constant(0.44).unwrap(),
+        Integrator::ImplicitEuler,
+        StillAir,
+    );
+    bench_case::<f64, _>(
+        c,
+        "f64/still/schiller_naumann/exp_midpoint",
+        Drag::SchillerNaumann,
+        em,
+        StillAir,
+    );
+    bench_case::<f64, _>(
+        c,
+        "f64/still/morrison/exp_midpoint",
+        Drag::Morrison,
+        em,
+        StillAir,
+    );
+}
+
+criterion_group!(droplet, benches);
+criterion_main!(droplet);
