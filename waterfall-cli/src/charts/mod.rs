@@ -1,5 +1,7 @@
 //! `waterfall charts`: accuracy-against-cost, stability and validation charts (work in progress).
 
+pub mod font;
+
 /// Arguments of `waterfall charts`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ChartsArgs {

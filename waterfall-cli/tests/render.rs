@@ -1,0 +1,360 @@
+//! Rendering tests: cloud pixels, depth test, Beer–Lambert absorption, camera validation.
+
+use waterfall_cli::render::raster::march_transmittance;
+use waterfall_cli::render::{
+    Camera, DensityGrid, Environment, Frame, Hit, Material, ParticleClass, RenderSettings,
+    SceneBox, camera_from_toml, compose, render,
+};
+
+fn basin_env() -> Environment {
+    Environment {
+        ground_height: Some(-0.5),
+        boxes: vec![SceneBox {
+            min: [-20.0, -2.0, -20.0],
+            max: [20.0, 0.0, 20.0],
+            material: Material::Water,
+        }],
+        ..Environment::default()
+    }
+}
+
+fn eye_level_camera() -> Camera {
+    Camera {
+        position: [0.0, 1.0, 40.0],
+        look_at: [0.0, 1.0, 0.0],
+        width: 161,
+        height: 121,
+        fov_deg: 60.0,
+        ..Camera::default()
+    }
+}
+
+/// A falling sheet of stream particles between heights 0 and 8 m.
+fn stream() -> Frame {
+    let mut f = Frame::default();
+    for j in 0..40 {
+        for i in 0..10 {
+            f.particles.push(
+                [-1.0 + 0.2 * i as f64, 0.2 * j as f64, 0.0],
+                if i == 0 || i == 9 {
+                    ParticleClass::FreeSurface
+                } else {
+                    ParticleClass::Main
+                },
+                0.15,
+            );
+        }
+    }
+    f
+}
+
+#[test]
+fn scene_without_cloud_renders_no_cloud_pixels() {
+    let cam = eye_level_camera();
+    let env = basin_env();
+    let mut frame = stream();
+    let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+    assert!(img.cloud_alpha.iter().all(|&a| a == 0.0));
+    // The stream is drawn: some pixels show particles.
+    assert!(img.hit.iter().any(|h| matches!(h, Hit::Particle(_))));
+    // A cloud grid that holds no vapour renders no cloud pixels either.
+    frame.cloud = Some(DensityGrid::from_fn(
+        [-5.0, 0.0, -5.0],
+        0.5,
+        [20, 20, 20],
+        |_| 0.0,
+    ));
+    let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+    assert!(img.cloud_alpha.iter().all(|&a| a == 0.0));
+    // And a grid with vapour does (the check above can fail).
+    frame.cloud = Some(DensityGrid::from_fn(
+        [-5.0, 0.0, -5.0],
+        0.5,
+        [20, 20, 20],
+        |_| 1e-3,
+    ));
+    let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+    assert!(img.cloud_alpha.iter().filter(|&&a| a > 0.01).count() > 100);
+}
+
+#[test]
+fn cloud_above_basin_renders_above_the_basin_line() {
+    let cam = eye_level_camera();
+    let env = basin_env();
+    let mut frame = stream();
+    // A cloud blob 2–6 m above the basin surface (y = 0), as the proposed method produces.
+    frame.cloud = Some(DensityGrid::from_fn(
+        [-6.0, 2.0, -6.0],
+        0.25,
+        [48, 16, 48],
+        |p| {
+            let r2 = p[0] * p[0] + (p[1] - 4.0).powi(2) + p[2] * p[2];
+            1e-3 * (-r2 / 4.0).exp()
+        },
+    ));
+    let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+    let basin_top_row = (0..img.height)
+        .find(|&y| (0..img.width).any(|x| img.hit[img.index(x, y)] == Hit::Box(0)))
+        .expect("the basin is visible");
+    let cloud_rows: Vec<usize> = (0..img.height)
+        .filter(|&y| (0..img.width).any(|x| img.cloud_alpha[img.index(x, y)] > 0.01))
+        .collect();
+    assert!(!cloud_rows.is_empty(), "the cloud is visible");
+    let lowest_cloud_row = *cloud_rows.last().unwrap();
+    assert!(
+        lowest_cloud_row < basin_top_row,
+        "cloud reaches row {lowest_cloud_row}, basin line at row {basin_top_row}"
+    );
+    // The basin line is where projection puts the basin's far edge.
+    let far = cam.frame().unwrap().project([0.0, 0.0, -20.0]).unwrap();
+    assert!(
+        (far.y - basin_top_row as f64).abs() <= 1.5,
+        "{} vs {basin_top_row}",
+        far.y
+    );
+
+    // A cloud lying on the near part of the basin, below eye level, does put cloud pixels
+    // below the basin line: the assertion above can fail.
+    frame.cloud = Some(DensityGrid::from_fn(
+        [-6.0, -1.0, 8.0],
+        0.25,
+        [48, 10, 48],
+        |_| 1e-3,
+    ));
+    let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+    let below = (basin_top_row + 2..img.height)
+        .any(|y| (0..img.width).any(|x| img.cloud_alpha[img.index(x, y)] > 0.01));
+    assert!(below);
+}
+
+#[test]
+fn nearer_particle_wins_whatever_the_draw_order() {
+    let cam = Camera {
+        position: [0.0, 0.0, 10.0],
+        look_at: [0.0, 0.0, 0.0],
+        width: 41,
+        height: 41,
+        ..Camera::default()
+    };
+    let env = Environment {
+        ground_height: None,
+        ..Environment::default()
+    };
+    let near = ([0.0, 0.0, 2.0], ParticleClass::Spray, 0.5);
+    let far = ([0.0, 0.0, -2.0], ParticleClass::Main, 1.0);
+    for order in [[near, far], [far, near]] {
+        let mut frame = Frame::default();
+        for (p, c, r) in order {
+            frame.particles.push(p, c, r);
+        }
+        let img = render(&cam, &env, &frame, &RenderSettings::default()).unwrap();
+        let centre = img.index(20, 20);
+        let near_index = order
+            .iter()
+            .position(|o| o.1 == ParticleClass::Spray)
+            .unwrap();
+        assert_eq!(img.hit[centre], Hit::Particle(near_index));
+        // The nearer sphere's front is at depth 10 − 2 − 0.5 = 7.5 m.
+        assert!(
+            (img.depth[centre] - 7.5).abs() < 1e-9,
+            "{}",
+            img.depth[centre]
+        );
+        // The far, larger particle shows around the near one.
+        let ring = img.index(20, 20 + 3);
+        assert_eq!(img.hit[ring], Hit::Particle(1 - near_index));
+        // The spray drop is drawn white, the main stream blue.
+        let c = img.rgb[centre];
+        assert!(c[0] > 0.4 && (c[2] - c[0]).abs() < 0.05, "{c:?}");
+        let c = img.rgb[ring];
+        assert!(c[2] > 1.5 * c[0], "{c:?}");
+    }
+}
+
+#[test]
+fn cloud_opacity_follows_beer_lambert_for_a_uniform_column() {
+    // Analytic answer: a ray along z through n cells of uniform density ρ sees ∫ρ ds =
+    // ρ h (n − ¼) (the trilinear sample fades from ρ/2 to ρ over the outer half cells), so
+    // α = 1 − exp(−k ρ h (n − ¼)). The midpoint march is exact here (kinks on step ends).
+    let (rho, h, n, k) = (2e-3, 0.5, 16usize, 40.0);
+    let cam = Camera {
+        position: [0.0, 0.0, 30.0],
+        look_at: [0.0, 0.0, 0.0],
+        width: 31,
+        height: 31,
+        ..Camera::default()
+    };
+    let env = Environment {
+        ground_height: None,
+        ..Environment::default()
+    };
+    let half = 0.5 * n as f64 * h;
+    let frame = Frame {
+        cloud: Some(DensityGrid::from_fn(
+            [-half, -half, -half],
+            h,
+            [n, n, n],
+            |_| rho,
+        )),
+        ..Frame::default()
+    };
+    let settings = RenderSettings {
+        extinction: Some(k),
+        ..RenderSettings::default()
+    };
+    let img = render(&cam, &env, &frame, &settings).unwrap();
+    let a = img.cloud_alpha[img.index(15, 15)] as f64;
+    let expected = 1.0 - (-k * rho * h * (n as f64 - 0.25)).exp();
+    assert!(
+        (a - expected).abs() < 1e-5,
+        "alpha {a}, analytic {expected}"
+    );
+    // Doubling the extinction makes T the square (T = exp(−τ)).
+    let img2 = render(
+        &cam,
+        &env,
+        &frame,
+        &RenderSettings {
+            extinction: Some(2.0 * k),
+            ..settings.clone()
+        },
+    )
+    .unwrap();
+    let t1 = 1.0 - a;
+    let t2 = 1.0 - img2.cloud_alpha[img2.index(15, 15)] as f64;
+    assert!((t2 - t1 * t1).abs() < 1e-5, "{t2} vs {}", t1 * t1);
+}
+
+#[test]
+fn ray_march_converges_at_second_order() {
+    // A smooth blob sampled trilinearly; an oblique path. Reference: 65536 steps. The midpoint
+    // rule on a piecewise-linear integrand converges at order 2 once a step is shorter than
+    // the distance between the interpolant's kinks.
+    let grid = DensityGrid::from_fn([0.0; 3], 1.0, [8, 8, 8], |p| {
+        let r2 = (p[0] - 4.0).powi(2) + (p[1] - 4.0).powi(2) + (p[2] - 4.0).powi(2);
+        (-r2 / 3.0).exp()
+    });
+    let (a, b) = ([0.1, 0.3, 0.2], [7.9, 7.3, 7.7]);
+    let k = 0.3;
+    let reference = march_transmittance(&grid, k, a, b, 65536).ln();
+    let errs: Vec<f64> = [128, 256, 512, 1024]
+        .iter()
+        .map(|&n| (march_transmittance(&grid, k, a, b, n).ln() - reference).abs())
+        .collect();
+    // Kinks land at varying places within a step, so single ratios scatter (1.3–2.7 here):
+    // assert the order over the whole range (eight-fold refinement) and a steady decrease.
+    let order = (errs[0] / errs[3]).log2() / 3.0;
+    assert!(order > 1.7, "observed order {order} from {errs:?}");
+    assert!(errs.windows(2).all(|w| w[1] < w[0]), "{errs:?}");
+}
+
+#[test]
+fn opaque_particle_in_front_hides_the_cloud_and_one_behind_is_dimmed() {
+    let cam = Camera {
+        position: [0.0, 0.0, 20.0],
+        look_at: [0.0, 0.0, 0.0],
+        width: 41,
+        height: 41,
+        ..Camera::default()
+    };
+    let env = Environment {
+        ground_height: None,
+        ..Environment::default()
+    };
+    let cloud = DensityGrid::from_fn([-2.0, -2.0, -2.0], 0.25, [16, 16, 16], |_| 1e-2);
+    let settings = RenderSettings {
+        extinction: Some(50.0),
+        cloud_colour: [0.0, 0.0, 0.0],
+        ..RenderSettings::default()
+    };
+    for (z, hidden) in [(5.0, true), (-5.0, false)] {
+        let mut frame = Frame {
+            cloud: Some(cloud.clone()),
+            ..Frame::default()
+        };
+        frame
+            .particles
+            .push([0.0, 0.0, z], ParticleClass::Spray, 1.0);
+        let img = render(&cam, &env, &frame, &settings).unwrap();
+        let c = img.index(20, 20);
+        if hidden {
+            assert_eq!(img.cloud_alpha[c], 0.0);
+            assert!(img.rgb[c][0] > 0.4);
+        } else {
+            // A black absorbing cloud of optical depth 50 · 0.01 · 3.75 ≈ 1.9 in front.
+            assert!(img.cloud_alpha[c] > 0.8);
+            assert!(img.rgb[c][0] < 0.2, "{:?}", img.rgb[c]);
+        }
+    }
+}
+
+#[test]
+fn camera_table_parses_and_bad_values_are_refused() {
+    let cam = camera_from_toml(
+        "[scene]\nname = \"x\"\n[camera]\nposition = [1.0, 2.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_deg = 40.0\nwidth = 320\nheight = 200\n",
+    )
+    .unwrap();
+    assert_eq!(cam.position, [1.0, 2.0, 3.0]);
+    assert_eq!((cam.width, cam.height), (320, 200));
+    assert_eq!(cam.up, [0.0, 1.0, 0.0]);
+    let err =
+        camera_from_toml("[camera]\nposition = [0.0,0.0,1.0]\nlook_at = [0.0,0.0,0.0]\nzoom = 2\n")
+            .unwrap_err();
+    assert!(err.contains("zoom"), "{err}");
+    let bad = Camera {
+        look_at: [0.0, 0.0, 10.0],
+        ..Camera::default()
+    };
+    let e = bad.frame().unwrap_err().to_string();
+    assert!(e.contains("camera.look_at"), "{e}");
+    let bad = Camera {
+        fov_deg: 0.0,
+        ..Camera::default()
+    };
+    assert!(
+        bad.frame()
+            .unwrap_err()
+            .to_string()
+            .contains("camera.fov_deg")
+    );
+    let bad = Camera {
+        up: [0.0, 0.0, 1.0],
+        ..Camera::default()
+    };
+    assert!(bad.frame().unwrap_err().to_string().contains("camera.up"));
+    // The look-at point projects to the image centre.
+    let f = eye_level_camera().frame().unwrap();
+    let p = f.project([0.0, 1.0, 0.0]).unwrap();
+    assert!(
+        (p.x - 80.5).abs() < 1e-9 && (p.y - 60.5).abs() < 1e-9,
+        "{p:?}"
+    );
+}
+
+#[test]
+fn side_by_side_and_gif_write_readable_files() {
+    let cam = Camera {
+        width: 64,
+        height: 48,
+        ..eye_level_camera()
+    };
+    let img = render(&cam, &basin_env(), &stream(), &RenderSettings::default())
+        .unwrap()
+        .to_rgb8();
+    let both = compose::side_by_side(&[(&img, "(a) previous"), (&img, "(b) proposed")]).unwrap();
+    assert_eq!(both.width(), 64 * 2 + 6);
+    assert_eq!(both.height(), 48 + compose::CAPTION_HEIGHT);
+    // The caption was drawn: the strip is not all white.
+    let strip_dark = (0..both.width())
+        .flat_map(|x| (48..both.height()).map(move |y| (x, y)))
+        .filter(|&(x, y)| both.get_pixel(x, y).0[0] < 128)
+        .count();
+    assert!(strip_dark > 20, "{strip_dark} dark caption pixels");
+    let dir = std::env::temp_dir().join(format!("waterfall-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gif = dir.join("preview.gif");
+    compose::write_gif(&gif, &[img.clone(), img], 32, 100).unwrap();
+    let decoded = image::open(&gif).unwrap();
+    assert_eq!(decoded.width(), 32);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
