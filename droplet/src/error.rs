@@ -17,6 +17,20 @@ pub enum DropletError {
         /// The allowed range, in words.
         allowed: String,
     },
+    /// A drop's velocity or position became NaN or infinite during a step: the integrator is
+    /// unstable at this step (explicit Euler needs dt < 2τ, see
+    /// [`crate::Model::relaxation_time`]).
+    #[error(
+        "drop state became non-finite with {integrator} at dt = {dt:e} s for diameter {diameter:e} m: explicit Euler needs dt < 2 tau (Model::relaxation_time); use ImplicitEuler or ExponentialMidpoint"
+    )]
+    Unstable {
+        /// The integrator's name.
+        integrator: &'static str,
+        /// The time step (s).
+        dt: f64,
+        /// The drop's diameter (m).
+        diameter: f64,
+    },
     /// The terminal-velocity root solve found no bracket: the drag law's force never balances
     /// gravity below the given speed (m/s).
     #[error(

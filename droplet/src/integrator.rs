@@ -237,6 +237,26 @@ pub(crate) fn advance<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     }
 }
 
+/// Refuses a non-finite new state.
+#[inline(always)]
+fn check_finite<T: Real>(
+    integ: Integrator,
+    c: &Consts<T>,
+    x: &Vector3<T>,
+    v: &Vector3<T>,
+    d: T,
+) -> Result<(), DropletError> {
+    if (x.sum() + v.sum()).is_finite() {
+        Ok(())
+    } else {
+        Err(DropletError::Unstable {
+            integrator: integ.name(),
+            dt: to_f64(c.dt),
+            diameter: to_f64(d),
+        })
+    }
+}
+
 #[inline(always)]
 pub(crate) fn explicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     law: &L,
@@ -253,7 +273,7 @@ pub(crate) fn explicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     let a = w * k + g_eff;
     *x += *v * c.dt;
     *v += a * c.dt;
-    Ok(())
+    check_finite(Integrator::ExplicitEuler, c, x, v, d)
 }
 
 #[inline(always)]
@@ -272,7 +292,7 @@ pub(crate) fn implicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     let s = law.implicit_slip_speed(rb, c.dt, &sc);
     *v = ua + rescale(b, rb, s);
     *x += *v * c.dt;
-    Ok(())
+    check_finite(Integrator::ImplicitEuler, c, x, v, d)
 }
 
 #[inline(always)]
@@ -303,7 +323,7 @@ pub(crate) fn exponential_midpoint<T: Real, L: DragLaw<T> + ?Sized, A: AirField<
     let v0 = *v;
     *v = v0 * e + forcing * (c.dt * p1);
     *x += (v0 * p1 + forcing * (c.dt * p2)) * c.dt;
-    Ok(())
+    check_finite(Integrator::ExponentialMidpoint, c, x, v, d)
 }
 
 #[cfg(test)]

@@ -91,11 +91,11 @@ fn euler_stable(m: &Model<f64>, d: f64, dt: f64, rel_perturbation: f64, steps: u
     let v_start = -vt * (1.0 + rel_perturbation);
     let (mut x, mut v) = (Vector3::zeros(), Vector3::new(0.0, 0.0, v_start));
     for _ in 0..steps {
-        Integrator::ExplicitEuler
+        if Integrator::ExplicitEuler
             .step(m, &StillAir, &mut x, &mut v, d, dt)
-            .unwrap();
-        if !v.z.is_finite() {
-            return false;
+            .is_err()
+        {
+            return false; // the state became non-finite
         }
     }
     (v.z + vt).abs() <= (v_start + vt).abs()
