@@ -1,11 +1,11 @@
 //! A uniform-grid cell list with counting sort and chunked CSR neighbour lists, written for the
-//! solver's inner loops (cell size = support radius h; a particle's neighbours lie in the 3^D
-//! cells around its own).
+//! solver's inner loops (cell size h/2; a particle's neighbours lie in the 5^D cells around its
+//! own, rows of cells farther than h skipped).
 //!
-//! When the particles' bounding box holds few enough cells (at most 4 N + 64) the cell index
+//! When the particles' bounding box holds few enough cells (at most max(4 N, 2^22)) the cell index
 //! is the row-major index in that box, so the particles sorted by cell are also sorted in space
 //! (the periodic re-ordering for memory locality happens at every step, as a side effect of the
-//! sort) and the three cells of a row are one contiguous range. Otherwise (a thin waterfall
+//! sort) and the five cells of a row are one contiguous range. Otherwise (a thin waterfall
 //! spread over a tall box) cells are hashed into a table of 2 N buckets (Teschner et al. 2003);
 //! the distance test discards the other cells' particles of a shared bucket.
 
@@ -24,6 +24,8 @@ pub(crate) struct CellList<T: SolverFloat, const D: usize> {
     dims: [i64; D],
     hashed: bool,
     mask: usize,
+    /// Query radius h, m (the cell size is h / REACH).
+    radius: T,
     /// Bucket b holds sorted particles `starts[b]..starts[b + 1]`.
     starts: Vec<u32>,
 }
@@ -46,10 +48,16 @@ impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
             dims: [1; D],
             hashed: false,
             mask: 0,
+            radius: T::one(),
             starts: Vec::new(),
         }
     }
 }
+
+/// Cells per query radius: cells of size h/2 cut the candidates tested per query to
+/// (5/2)^D h^D from 3^D h^D.
+const REACH: i64 = 2;
+const SPAN: usize = (2 * REACH + 1) as usize;
 
 impl<T: SolverFloat, const D: usize> CellList<T, D> {
     #[inline(always)]
@@ -81,7 +89,8 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
 
     /// Builds the list for `points` and returns the permutation `perm` (sorted position k holds
     /// original particle `perm[k]`). The caller must reorder its arrays by `perm`.
-    pub fn build(points: &[SVector<T, D>], cell: T) -> (Self, Vec<u32>) {
+    pub fn build(points: &[SVector<T, D>], radius: T) -> (Self, Vec<u32>) {
+        let cell = radius / lit(REACH as f64);
         let n = points.len();
         let (lo, hi) = points
             .par_iter()
@@ -109,6 +118,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
             dims: [1; D],
             hashed: false,
             mask: 0,
+            radius,
             starts: Vec::new(),
         };
         let mut total: f64 = 1.0;
@@ -119,7 +129,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 total *= d as f64;
             }
         }
-        let buckets = if total <= (4 * n + 64) as f64 {
+        let buckets = if total <= (4 * n).max(1 << 22) as f64 {
             total as usize
         } else {
             list.hashed = true;
@@ -149,30 +159,52 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
         (list, perm)
     }
 
-    /// Calls `f(range)` for ranges of sorted particles that cover the 3^D cells around `x`
-    /// (each particle at most once).
+    /// Calls `f(start, end)` for ranges of sorted particles that cover the cells within the
+    /// query radius of `x` (each particle at most once).
     #[inline]
     pub fn for_each_range(&self, x: &SVector<T, D>, mut f: impl FnMut(usize, usize)) {
         if self.starts.len() < 2 {
             return;
         }
         let c = self.cell_of(x);
+        let cell = T::one() / self.inv_cell;
+        let r2 = self.radius * self.radius;
+        // Squared distance from x to the slab of cell index `ci` on axis k.
+        let gap2 = |k: usize, ci: i64| -> T {
+            let lo = self.origin[k] + lit::<T>(ci as f64) * cell;
+            let hi = lo + cell;
+            let d = if x[k] < lo {
+                lo - x[k]
+            } else if x[k] > hi {
+                x[k] - hi
+            } else {
+                T::zero()
+            };
+            d * d
+        };
         if !self.hashed {
-            // Rows along axis 0 are contiguous: 3^(D-1) ranges.
-            let rows = 3usize.pow(D as u32 - 1);
+            // Rows along axis 0 are contiguous: (2R+1)^(D-1) ranges, rows out of reach skipped.
+            let rows = SPAN.pow(D as u32 - 1);
             'rows: for r in 0..rows {
                 let mut cc = c;
                 let mut code = r;
+                let mut g2 = T::zero();
                 for k in 1..D {
-                    let o = (code % 3) as i64 - 1;
-                    code /= 3;
+                    let o = (code % SPAN) as i64 - REACH;
+                    code /= SPAN;
                     cc[k] += o;
                     if cc[k] < 0 || cc[k] >= self.dims[k] {
                         continue 'rows;
                     }
+                    if o != 0 {
+                        g2 += gap2(k, cc[k]);
+                    }
                 }
-                let lo0 = (c[0] - 1).max(0);
-                let hi0 = (c[0] + 1).min(self.dims[0] - 1);
+                if g2 >= r2 {
+                    continue;
+                }
+                let lo0 = (c[0] - REACH).max(0);
+                let hi0 = (c[0] + REACH).min(self.dims[0] - 1);
                 if lo0 > hi0 {
                     continue;
                 }
@@ -187,22 +219,25 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 }
             }
         } else {
-            let cells = 3usize.pow(D as u32);
-            let mut seen = [usize::MAX; 27];
-            let mut count = 0;
+            let cells = SPAN.pow(D as u32);
+            let mut buckets = [usize::MAX; SPAN * SPAN * SPAN];
             for r in 0..cells {
                 let mut cc = c;
                 let mut code = r;
                 for k in 0..D {
-                    cc[k] += (code % 3) as i64 - 1;
-                    code /= 3;
+                    cc[k] += (code % SPAN) as i64 - REACH;
+                    code /= SPAN;
                 }
-                let b = hash(&cc, self.mask);
-                if seen[..count].contains(&b) {
+                buckets[r] = hash(&cc, self.mask);
+            }
+            let buckets = &mut buckets[..cells];
+            buckets.sort_unstable();
+            let mut last = usize::MAX;
+            for &b in buckets.iter() {
+                if b == last {
                     continue;
                 }
-                seen[count] = b;
-                count += 1;
+                last = b;
                 let s = self.starts[b] as usize;
                 let e = self.starts[b + 1] as usize;
                 if e > s {
@@ -264,4 +299,61 @@ pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
                 chunk.offsets.push(chunk.index.len() as u32);
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn brute(points: &[Vector3<f64>], h: f64) -> Vec<Vec<u32>> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                (0..points.len() as u32)
+                    .filter(|&j| j as usize != i && (x - points[j as usize]).norm_squared() < h * h)
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Both modes (row-major box and hashed) return exactly the brute-force neighbour sets,
+    /// with duplicate points and points on cell faces.
+    #[test]
+    fn matches_brute_force_in_both_modes() {
+        let h = 0.1;
+        let mut seed: u64 = 12345;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for spread in [0.5, 1000.0] {
+            let mut pts: Vec<Vector3<f64>> = (0..1500)
+                .map(|_| Vector3::new(rnd(), rnd(), rnd()) * 0.5)
+                .collect();
+            // Points exactly on cell faces (multiples of h/2 from the box origin), duplicates,
+            // and (second pass) far outliers that force the hashed mode.
+            for k in 0..50 {
+                pts.push(Vector3::new(0.05 * k as f64 % 0.5, 0.25, 0.1));
+            }
+            let d = pts[7];
+            pts.push(d);
+            pts.push(d);
+            pts.push(Vector3::repeat(spread));
+            let (list, perm) = CellList::build(&pts, h);
+            assert_eq!(list.hashed, spread > 1.0);
+            let sorted: Vec<_> = perm.iter().map(|&i| pts[i as usize]).collect();
+            let mut chunks = Vec::new();
+            neighbour_lists(&list, &sorted, &sorted, h * h, true, &mut chunks);
+            let expected = brute(&sorted, h);
+            for (i, e) in expected.iter().enumerate() {
+                let mut got = chunks[i / CHUNK].of(i % CHUNK).to_vec();
+                got.sort_unstable();
+                assert_eq!(&got, e, "particle {i}, spread {spread}");
+            }
+        }
+    }
 }
