@@ -85,6 +85,18 @@ pub trait DragLaw<T: Real>: Send + Sync {
         newton_implicit(self, r, h, sc)
     }
 
+    /// The ratio s/r = 1/(1 + h k(s)) of [`DragLaw::implicit_slip_speed`] (1 at r = 0): the
+    /// factor by which a drag-implicit step shrinks the slip. Laws with a closed form override
+    /// it to save a division.
+    #[inline(always)]
+    fn implicit_slip_ratio(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        if r > T::zero() {
+            self.implicit_slip_speed(r, h, sc) / r
+        } else {
+            T::one()
+        }
+    }
+
     /// Solves the terminal condition k(s)·s = `g_eff` (m/s²) for the slip speed s (m/s).
     /// Default: bisection after doubling an upper bracket from 1 m/s up to 10⁶ m/s; `None` if
     /// no bracket is found.
@@ -208,6 +220,13 @@ impl<T: Real> DragLaw<T> for ConstantCr<T> {
         lit::<T>(2.0) * r / (T::one() + (T::one() + lit::<T>(4.0) * c * r).sqrt())
     }
 
+    /// Closed form: s/r = 2 / (1 + √(1 + 4 h α β C_r r)).
+    #[inline(always)]
+    fn implicit_slip_ratio(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        let c = h * sc.alpha * sc.beta * self.cr;
+        lit::<T>(2.0) / (T::one() + (T::one() + lit::<T>(4.0) * c * r).sqrt())
+    }
+
     /// Closed form: s = √(g_eff / (α β C_r)).
     fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
         Some((g_eff / (sc.alpha * sc.beta * self.cr)).sqrt())
@@ -236,6 +255,12 @@ impl<T: Real> DragLaw<T> for Stokes {
     #[inline(always)]
     fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
         r / (T::one() + lit::<T>(24.0) * h * sc.alpha)
+    }
+
+    /// Closed form: s/r = 1 / (1 + 24 h α).
+    #[inline(always)]
+    fn implicit_slip_ratio(&self, _r: T, h: T, sc: &DragScales<T>) -> T {
+        T::one() / (T::one() + lit::<T>(24.0) * h * sc.alpha)
     }
 
     /// Closed form: s = g_eff / (24 α).
@@ -411,6 +436,10 @@ impl<T: Real, L: DragLaw<T> + ?Sized> DragLaw<T> for Box<L> {
         (**self).implicit_slip_speed(r, h, sc)
     }
 
+    fn implicit_slip_ratio(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        (**self).implicit_slip_ratio(r, h, sc)
+    }
+
     fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {
         (**self).terminal_slip_speed(g_eff, sc)
     }
@@ -532,6 +561,10 @@ impl<T: Real> DragLaw<T> for Drag<T> {
 
     fn implicit_slip_speed(&self, r: T, h: T, sc: &DragScales<T>) -> T {
         dispatch!(self, l => l.implicit_slip_speed(r, h, sc))
+    }
+
+    fn implicit_slip_ratio(&self, r: T, h: T, sc: &DragScales<T>) -> T {
+        dispatch!(self, l => l.implicit_slip_ratio(r, h, sc))
     }
 
     fn terminal_slip_speed(&self, g_eff: T, sc: &DragScales<T>) -> Option<T> {

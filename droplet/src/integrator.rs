@@ -204,18 +204,9 @@ pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
         let p2 = (q0 + q1 * z4) + (q2 + c(12) * z4) * z8;
         (e, T::one() - z * p2, p2)
     } else {
-        let p1 = (T::one() - e) / z;
-        (e, p1, (T::one() - p1) / z)
-    }
-}
-
-/// The slip vector `b` rescaled to length `s` (zero if `b` is zero).
-#[inline(always)]
-fn rescale<T: Real>(b: Vector3<T>, rb: T, s: T) -> Vector3<T> {
-    if rb > T::zero() {
-        b * (s / rb)
-    } else {
-        Vector3::zeros()
+        let iz = T::one() / z;
+        let p1 = (T::one() - e) * iz;
+        (e, p1, (T::one() - p1) * iz)
     }
 }
 
@@ -288,9 +279,7 @@ pub(crate) fn implicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     let (sc, g_eff) = c.local(air, x, d, T::one() / d)?;
     let ua = air.velocity(x);
     let b = *v - ua + g_eff * c.dt;
-    let rb = b.norm();
-    let s = law.implicit_slip_speed(rb, c.dt, &sc);
-    *v = ua + rescale(b, rb, s);
+    *v = ua + b * law.implicit_slip_ratio(b.norm(), c.dt, &sc);
     *x += *v * c.dt;
     check_finite(Integrator::ImplicitEuler, c, x, v, d)
 }
@@ -310,9 +299,7 @@ pub(crate) fn exponential_midpoint<T: Real, L: DragLaw<T> + ?Sized, A: AirField<
     let (sc0, g0) = c.local(air, x, d, inv_d)?;
     let ua0 = air.velocity(x);
     let b = *v - ua0 + g0 * h;
-    let rb = b.norm();
-    let s = law.implicit_slip_speed(rb, h, &sc0);
-    let v_mid = ua0 + rescale(b, rb, s);
+    let v_mid = ua0 + b * law.implicit_slip_ratio(b.norm(), h, &sc0);
     let x_mid = *x + v_mid * h;
     // Drag rate and air frozen at the midpoint; exact solution of the frozen linear equation.
     let (scm, g_m) = c.local(air, &x_mid, d, inv_d)?;

@@ -57,7 +57,7 @@ proptest! {
     }
 
     /// Without gravity, |u_p − u_a|² (the kinetic energy per unit mass relative to a uniform
-    /// wind, times 2) never grows, for the stable integrators at any step and explicit Euler
+    /// wind, times 2) never grows (beyond a few ulps of the velocities), for the stable integrators at any step and explicit Euler
     /// below its bound 2τ (τ at the initial slip).
     #[test]
     fn without_gravity_relative_kinetic_energy_never_grows(
@@ -77,13 +77,16 @@ proptest! {
         if dt < 2.0 * tau0 {
             integs.push(Integrator::ExplicitEuler);
         }
+        // Rounding of u_p near u_a: a few ulps of the velocities' magnitude.
+        let floor = 1e-14 * (wind.norm() + v0.norm());
         for integ in integs {
             let (mut x, mut v) = (Vector3::zeros(), v0);
             let mut e = (v - wind).norm_squared();
             for _ in 0..50 {
                 integ.step(&m, &UniformWind(wind), &mut x, &mut v, d, dt).unwrap();
                 let e1 = (v - wind).norm_squared();
-                prop_assert!(e1 <= e * (1.0 + 1e-12) + 1e-24, "{:?}: {} > {}", integ, e1, e);
+                prop_assert!(
+                    e1.sqrt() <= e.sqrt() * (1.0 + 1e-12) + floor, "{:?}: {} > {}", integ, e1, e);
                 e = e1;
             }
         }
