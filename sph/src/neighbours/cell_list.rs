@@ -1,6 +1,6 @@
 //! The uniform-grid cell list.
 
-use super::{NeighbourList, NeighbourSearch, check_points, is_neighbour, run_queries};
+use super::{NeighbourList, NeighbourSearch, check_points, run_queries};
 use crate::Real;
 use crate::error::{Result, check_positive};
 use nalgebra::SVector;
@@ -17,33 +17,41 @@ pub enum CellOrder {
     Morton,
 }
 
-/// A uniform grid over the bounding box of the points, cell edge `c ≥ h` (m).
+/// Cells per support radius: cells of edge h/2, so that a query scans a
+/// 5^D block of small cells pruned to the rows and runs that can reach the
+/// sphere of radius h (about 3× the neighbours instead of 6.4× with cells of
+/// edge h in 3D).
+const CELLS_PER_H: f64 = 1.0;
+
+/// A uniform grid over the bounding box of the points.
 #[derive(Debug, Clone)]
 struct Grid<T: Real, const D: usize> {
     origin: SVector<T, D>,
     inv_cell: T,
     dims: [usize; D],
+    /// The search radius h in cell units (h / cell edge).
+    radius_cells: f64,
+    /// A bound on the rounding error of a computed cell coordinate
+    /// `(x − origin) / cell` (cell units), for conservative pruning.
+    err_cells: f64,
 }
 
 impl<T: Real, const D: usize> Grid<T, D> {
-    /// The grid for `points` with cells of edge at least `h` (m), enlarged
+    /// The grid for `points` with cells of edge `h / CELLS_PER_H` (m), enlarged
     /// when the box would need more than `max(4N, 4096)` cells.
-    fn new(points: &[SVector<T, D>], h: T) -> Self {
+    fn new(points: &[SVector<T, D>], h: T, cells_per_h: f64) -> Self {
         let (lo, hi) = bounds(points);
-        let extent = (hi - lo).max();
-        // Slack so that rounding in floor((x − o)/c) never puts two points
-        // closer than h more than one cell apart (see docs/sph.md).
-        let eps = T::default_epsilon();
-        let a_max = extent / h + T::of(2.0);
-        let mut cell = h * (T::one() + T::of(16.0) * eps * a_max);
+        let mut cell = h / T::of(cells_per_h);
         let limit = (4 * points.len()).max(4096) as f64;
         let mut dims = [1usize; D];
+        let mut a_max = 0.0f64;
         loop {
             let inv = T::one() / cell;
             let mut total = 1.0f64;
             for k in 0..D {
-                let n = ((hi[k] - lo[k]) * inv).floor().to_f64() + 1.0;
-                let n = n.clamp(1.0, 1e15);
+                let a = ((hi[k] - lo[k]) * inv).to_f64();
+                a_max = a_max.max(a);
+                let n = (a.floor() + 1.0).clamp(1.0, 1e15);
                 dims[k] = n as usize;
                 total *= n;
             }
@@ -52,27 +60,30 @@ impl<T: Real, const D: usize> Grid<T, D> {
             }
             cell *= T::of((total / limit).powf(1.0 / D as f64) * 1.01);
         }
+        let inv_cell = T::one() / cell;
+        let radius_cells = (h * inv_cell).to_f64();
+        let eps = T::default_epsilon().to_f64();
+        let err_cells = 8.0 * eps * (a_max + 2.0 * radius_cells + 2.0);
         Self {
             origin: lo,
-            inv_cell: T::one() / cell,
+            inv_cell,
             dims,
+            radius_cells,
+            err_cells,
         }
     }
 
-    /// The unclamped integer cell coordinates of `x`.
+    /// The computed (unfloored) cell coordinates of `x` (cell units).
     #[inline(always)]
-    fn coords(&self, x: &SVector<T, D>) -> [i64; D] {
-        std::array::from_fn(|k| {
-            let a = ((x[k] - self.origin[k]) * self.inv_cell).floor().to_f64();
-            a.clamp(-2.0, 9.0e15) as i64
-        })
+    fn fractional(&self, x: &SVector<T, D>) -> [f64; D] {
+        std::array::from_fn(|k| ((x[k] - self.origin[k]) * self.inv_cell).to_f64())
     }
 
     /// The cell coordinates of an indexed point, clamped into the grid.
     #[inline(always)]
     fn clamped(&self, x: &SVector<T, D>) -> [usize; D] {
-        let c = self.coords(x);
-        std::array::from_fn(|k| c[k].clamp(0, self.dims[k] as i64 - 1) as usize)
+        let a = self.fractional(x);
+        std::array::from_fn(|k| fast_floor(a[k]).clamp(0, self.dims[k] as i64 - 1) as usize)
     }
 
     #[inline(always)]
@@ -87,6 +98,31 @@ impl<T: Real, const D: usize> Grid<T, D> {
     fn num_cells(&self) -> usize {
         self.dims.iter().product()
     }
+
+    /// The range of cells along axis `k` that can hold a point within
+    /// `half_width` (cell units) of the coordinate `a`, or `None`.
+    #[inline(always)]
+    fn range(&self, k: usize, a: f64, half_width: f64) -> Option<(usize, usize)> {
+        let lo = fast_floor(a - half_width - 2.0 * self.err_cells).max(0);
+        let hi = fast_floor(a + half_width + 2.0 * self.err_cells).min(self.dims[k] as i64 - 1);
+        (lo <= hi).then_some((lo as usize, hi as usize))
+    }
+
+    /// The smallest distance (cell units) from `a` to cell `c` of an axis,
+    /// less the rounding bound (so that pruning is conservative).
+    #[inline(always)]
+    fn gap(&self, a: f64, c: usize) -> f64 {
+        let c = c as f64;
+        ((c - a).max(a - (c + 1.0)) - 2.0 * self.err_cells).max(0.0)
+    }
+}
+
+/// `floor(x)` as an integer without a libm call (x86-64 without SSE4.1 has no
+/// rounding instruction), saturating far outside the i64 range.
+#[inline(always)]
+fn fast_floor(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
 }
 
 /// The component-wise bounding box of `points` (zero box for no points).
@@ -122,7 +158,9 @@ pub struct CellList<T: Real, const D: usize> {
     grid: Option<Grid<T, D>>,
     h2: T,
     cell_start: Vec<u32>,
-    sorted_pos: Vec<SVector<T, D>>,
+    /// Sorted coordinates, one array per axis (structure of arrays, so the
+    /// distance test vectorises).
+    sorted_coords: [Vec<T>; D],
     sorted_idx: Vec<u32>,
     cell_of: Vec<u32>,
 }
@@ -140,7 +178,7 @@ impl<T: Real, const D: usize> CellList<T, D> {
             grid: None,
             h2: T::zero(),
             cell_start: Vec::new(),
-            sorted_pos: Vec::new(),
+            sorted_coords: std::array::from_fn(|_| Vec::new()),
             sorted_idx: Vec::new(),
             cell_of: Vec::new(),
         }
@@ -169,7 +207,7 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
     fn build(&mut self, points: &[SVector<T, D>], h: T) -> Result<()> {
         check_positive("h", h)?;
         check_points(points, "points")?;
-        let grid = Grid::new(points, h);
+        let grid = Grid::new(points, h, CELLS_PER_H);
         let n_cells = grid.num_cells();
         self.h2 = h * h;
         // Cell of every point, in parallel.
@@ -188,14 +226,18 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
         for k in 0..n_cells {
             self.cell_start[k + 1] += self.cell_start[k];
         }
-        self.sorted_pos.clear();
-        self.sorted_pos.resize(points.len(), SVector::zeros());
+        for c in &mut self.sorted_coords {
+            c.clear();
+            c.resize(points.len(), T::zero());
+        }
         self.sorted_idx.clear();
         self.sorted_idx.resize(points.len(), 0);
         let mut next: Vec<u32> = self.cell_start[..n_cells].to_vec();
         for (i, (&c, p)) in self.cell_of.iter().zip(points).enumerate() {
             let slot = &mut next[c as usize];
-            self.sorted_pos[*slot as usize] = *p;
+            for k in 0..D {
+                self.sorted_coords[k][*slot as usize] = p[k];
+            }
             self.sorted_idx[*slot as usize] = i as u32;
             *slot += 1;
         }
@@ -211,37 +253,47 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
         };
         let h2 = self.h2;
         let starts = &self.cell_start;
-        let pos = &self.sorted_pos;
+        let coords = &self.sorted_coords;
         let idx = &self.sorted_idx;
+        // The radius in cell units, inflated by the rounding bound.
+        let reach = grid.radius_cells + 2.0 * grid.err_cells;
+        let r2 = reach * reach;
+        let nx = grid.dims[0];
+        let ny = if D >= 2 { grid.dims[1] } else { 1 };
         run_queries(queries.len(), out, |i, buf| {
             let q = &queries[i];
-            let c = grid.coords(q);
-            let mut lo = [0usize; D];
-            let mut hi = [0usize; D];
-            for k in 0..D {
-                let l = (c[k] - 1).max(0);
-                let u = (c[k] + 1).min(grid.dims[k] as i64 - 1);
-                if l > u {
-                    return;
-                }
-                lo[k] = l as usize;
-                hi[k] = u as usize;
-            }
-            // Rows along x: cells (lo0..=hi0, y, z) are contiguous.
-            let (y0, y1) = if D >= 2 { (lo[1], hi[1]) } else { (0, 0) };
-            let (z0, z1) = if D >= 3 { (lo[2], hi[2]) } else { (0, 0) };
-            let nx = grid.dims[0];
-            let ny = if D >= 2 { grid.dims[1] } else { 1 };
+            let a = grid.fractional(q);
+            let full = grid.radius_cells;
+            let Some((z0, z1)) = (if D >= 3 {
+                grid.range(2, a[2], full)
+            } else {
+                Some((0, 0))
+            }) else {
+                return;
+            };
+            let Some((y0, y1)) = (if D >= 2 {
+                grid.range(1, a[1], full)
+            } else {
+                Some((0, 0))
+            }) else {
+                return;
+            };
             for z in z0..=z1 {
+                let gz = if D >= 3 { grid.gap(a[2], z) } else { 0.0 };
                 for y in y0..=y1 {
-                    let base = (z * ny + y) * nx;
-                    let s = starts[base + lo[0]] as usize;
-                    let e = starts[base + hi[0] + 1] as usize;
-                    for (p, &j) in pos[s..e].iter().zip(&idx[s..e]) {
-                        if is_neighbour(q, p, h2) {
-                            buf.push(j);
-                        }
+                    let gy = if D >= 2 { grid.gap(a[1], y) } else { 0.0 };
+                    let rest = r2 - gy * gy - gz * gz;
+                    if rest <= 0.0 {
+                        continue;
                     }
+                    // Only the cells of this row that the sphere reaches.
+                    let Some((x0, x1)) = grid.range(0, a[0], rest.sqrt()) else {
+                        continue;
+                    };
+                    let base = (z * ny + y) * nx;
+                    let s = starts[base + x0] as usize;
+                    let e = starts[base + x1 + 1] as usize;
+                    scan_run(coords, &idx[s..e], s, q, h2, buf);
                 }
             }
         });
@@ -251,6 +303,48 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
     fn name(&self) -> &'static str {
         "cell list"
     }
+}
+
+/// Candidates tested per block: distances are computed for a block at once
+/// (vectorised), then the hits are appended without branches.
+const BLOCK: usize = 32;
+
+/// Appends to `buf` the indices `idx[k]` of the points `start + k` of a
+/// contiguous run whose squared distance to `q` is below `h2` — the same
+/// arithmetic as [`super::is_neighbour`] (sum over axes in order, strict `<`).
+#[inline(always)]
+fn scan_run<T: Real, const D: usize>(
+    coords: &[Vec<T>; D],
+    idx: &[u32],
+    start: usize,
+    q: &SVector<T, D>,
+    h2: T,
+    buf: &mut Vec<u32>,
+) {
+    let n = idx.len();
+    let mut len = buf.len();
+    buf.resize(len + n, 0);
+    let mut off = 0;
+    while off < n {
+        let m = (n - off).min(BLOCK);
+        let mut d2 = [T::zero(); BLOCK];
+        for k in 0..D {
+            let c = &coords[k][start + off..start + off + m];
+            let qk = q[k];
+            for (acc, &x) in d2[..m].iter_mut().zip(c) {
+                let d = qk - x;
+                *acc += d * d;
+            }
+        }
+        let ids = &idx[off..off + m];
+        let dst = &mut buf[..];
+        for (&dd, &j) in d2[..m].iter().zip(ids) {
+            dst[len] = j;
+            len += (dd < h2) as usize;
+        }
+        off += m;
+    }
+    buf.truncate(len);
 }
 
 /// Spreads the low bits of `v` so that `D` keys interleave (Morton order).
@@ -291,7 +385,7 @@ pub fn locality_permutation<T: Real, const D: usize>(
 ) -> Result<Vec<u32>> {
     check_positive("cell_size", cell_size)?;
     check_points(points, "points")?;
-    let grid = Grid::new(points, cell_size);
+    let grid = Grid::new(points, cell_size, 1.0);
     let mut keyed: Vec<(u64, u32)> = points
         .par_iter()
         .enumerate()

@@ -59,11 +59,22 @@ pub fn is_neighbour<T: Real, const D: usize>(a: &SVector<T, D>, b: &SVector<T, D
 /// Row `i` (the neighbours of query `i`) is `indices[offsets[i]..offsets[i + 1]]`.
 /// Rows include the query itself when the query is one of the indexed points
 /// (see the module docs). Reuse one list across steps: its buffers are kept.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
     offsets: Vec<usize>,
     indices: Vec<u32>,
+    /// Per-chunk buffers of the parallel searches, kept to avoid page faults
+    /// on every rebuild (not part of the list's value).
+    scratch: Vec<Vec<u32>>,
 }
+
+impl PartialEq for NeighbourList {
+    fn eq(&self, other: &Self) -> bool {
+        self.offsets == other.offsets && self.indices == other.indices
+    }
+}
+
+impl Eq for NeighbourList {}
 
 impl NeighbourList {
     /// An empty list.
@@ -71,6 +82,7 @@ impl NeighbourList {
         Self {
             offsets: vec![0],
             indices: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 
@@ -129,11 +141,12 @@ impl NeighbourList {
         slices.par_iter_mut().for_each(|s| s.sort_unstable());
     }
 
-    /// Replaces the content with `rows` given as per-chunk buffers: `counts`
-    /// holds the row lengths of all rows, `chunks` the concatenated indices of
-    /// consecutive rows. Used by the parallel searches.
-    pub(crate) fn assemble(&mut self, counts: &[u32], chunks: &[Vec<u32>]) {
+    /// Replaces the content with the rows held in the per-chunk scratch
+    /// buffers: `counts` holds the row lengths of all rows, the scratch
+    /// buffers the concatenated indices of consecutive rows.
+    fn assemble(&mut self, counts: &[u32]) {
         use rayon::prelude::*;
+        let chunks = &self.scratch;
         self.offsets.clear();
         self.offsets.reserve(counts.len() + 1);
         let mut acc = 0usize;
@@ -143,6 +156,7 @@ impl NeighbourList {
             self.offsets.push(acc);
         }
         self.indices.resize(acc, 0);
+        self.indices.truncate(acc);
         // Split the output into one slice per chunk and copy in parallel.
         let mut parts: Vec<&mut [u32]> = Vec::with_capacity(chunks.len());
         let mut rest: &mut [u32] = &mut self.indices;
@@ -248,20 +262,22 @@ where
     use rayon::prelude::*;
     let n_chunks = n.div_ceil(CHUNK);
     let mut counts = vec![0u32; n];
-    let chunks: Vec<Vec<u32>> = counts
+    let mut scratch = std::mem::take(&mut out.scratch);
+    scratch.resize_with(n_chunks, Vec::new);
+    scratch.truncate(n_chunks);
+    counts
         .par_chunks_mut(CHUNK)
+        .zip(scratch.par_iter_mut())
         .enumerate()
-        .map(|(c, cnt)| {
+        .for_each(|(c, (cnt, buf))| {
             let start = c * CHUNK;
-            let mut buf = Vec::with_capacity(cnt.len() * 48);
+            buf.clear();
             for (k, slot) in cnt.iter_mut().enumerate() {
                 let before = buf.len();
-                row(start + k, &mut buf);
+                row(start + k, buf);
                 *slot = (buf.len() - before) as u32;
             }
-            buf
-        })
-        .collect();
-    debug_assert_eq!(chunks.len(), n_chunks);
-    out.assemble(&counts, &chunks);
+        });
+    out.scratch = scratch;
+    out.assemble(&counts);
 }
