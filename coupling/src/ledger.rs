@@ -1,0 +1,131 @@
+//! The water-mass ledger: every kilogram that entered at the lip is, at every moment, in
+//! exactly one place.
+//!
+//! The places (kg):
+//!
+//! | line | what it holds | how it is measured |
+//! |---|---|---|
+//! | `entered` | mass emitted at the lip | stage A's emitter (step record) |
+//! | `stream` | in the SPH stream, less the spray already taken from it (previous method) | Σ particle masses in stage A, minus the spray outstanding |
+//! | `basin` | stream water that entered the basin (impacts less their spray) | sum of transfers |
+//! | `spray` | in the drops | Σ parcel masses, recounted each step |
+//! | `cloud` | vapour in the grid | Σ ρ_v V_cell, recounted each step |
+//! | `stream_left_domain` | stream particles that left the SPH domain | sum of transfers |
+//! | `spray_to_basin` | drops that fell back into the basin | sum of transfers |
+//! | `spray_left_grid` | drops that left the cloud grid (shortcut) or expired outside it | sum of transfers |
+//! | `cloud_expired` | vapour older than the cloud lifetime | reported by the grid |
+//! | `cloud_outflow` | vapour carried out through open grid faces | reported by the grid |
+//! | `cloud_numerical` | the change of vapour mass by non-conservative advection | measured − expected |
+//!
+//! `residual = entered − (all other lines)`, which must stay at round-off.
+
+/// The ledger at one moment (every value in kg, time in s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Ledger {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Mass emitted at the lip (kg).
+    pub entered: f64,
+    /// Mass in the stream (kg).
+    pub stream: f64,
+    /// Mass in the basin (kg).
+    pub basin: f64,
+    /// Mass in the spray drops (kg).
+    pub spray: f64,
+    /// Vapour mass in the cloud grid (kg).
+    pub cloud: f64,
+    /// Removed: stream particles that left the SPH domain (kg).
+    pub stream_left_domain: f64,
+    /// Removed: drops fallen back into the basin (kg).
+    pub spray_to_basin: f64,
+    /// Removed: drops that left the cloud grid (kg).
+    pub spray_left_grid: f64,
+    /// Removed: vapour past its lifetime (kg).
+    pub cloud_expired: f64,
+    /// Removed: vapour that left the grid through open faces (kg).
+    pub cloud_outflow: f64,
+    /// The vapour-mass change of non-conservative advection (kg, either sign).
+    pub cloud_numerical: f64,
+}
+
+impl Ledger {
+    /// Column names of [`Ledger::csv_row`].
+    pub const CSV_HEADER: &'static str = "time_s,entered_kg,stream_kg,basin_kg,spray_kg,cloud_kg,stream_left_domain_kg,spray_to_basin_kg,spray_left_grid_kg,cloud_expired_kg,cloud_outflow_kg,cloud_numerical_kg,residual_kg";
+
+    /// The sum of every place but `entered` (kg).
+    pub fn accounted(&self) -> f64 {
+        self.stream
+            + self.basin
+            + self.spray
+            + self.cloud
+            + self.stream_left_domain
+            + self.spray_to_basin
+            + self.spray_left_grid
+            + self.cloud_expired
+            + self.cloud_outflow
+            + self.cloud_numerical
+    }
+
+    /// `entered − accounted` (kg): zero up to round-off.
+    pub fn residual(&self) -> f64 {
+        self.entered - self.accounted()
+    }
+
+    /// The residual relative to the entered mass (dimensionless; 0 before anything entered).
+    pub fn relative_residual(&self) -> f64 {
+        if self.entered > 0.0 {
+            self.residual().abs() / self.entered
+        } else {
+            self.residual().abs()
+        }
+    }
+
+    /// One CSV row (full precision, `{:e}`-free decimal with 17 significant digits).
+    pub fn csv_row(&self) -> String {
+        let v = [
+            self.time,
+            self.entered,
+            self.stream,
+            self.basin,
+            self.spray,
+            self.cloud,
+            self.stream_left_domain,
+            self.spray_to_basin,
+            self.spray_left_grid,
+            self.cloud_expired,
+            self.cloud_outflow,
+            self.cloud_numerical,
+            self.residual(),
+        ];
+        v.iter()
+            .map(|x| format!("{x:.17e}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn residual_is_entered_minus_every_place() {
+        let l = Ledger {
+            entered: 10.0,
+            stream: 4.0,
+            basin: 3.0,
+            spray: 1.0,
+            cloud: 0.5,
+            spray_to_basin: 0.25,
+            cloud_expired: 0.25,
+            cloud_numerical: 0.5,
+            ..Default::default()
+        };
+        assert_eq!(l.residual(), 0.5);
+        assert_eq!(l.relative_residual(), 0.05);
+        assert_eq!(
+            l.csv_row().split(',').count(),
+            Ledger::CSV_HEADER.split(',').count()
+        );
+    }
+}

@@ -1,0 +1,203 @@
+//! Stage A (steps A1–A6): the water stream alone, by the `waterfall-sph` solver, with a lip
+//! emitter, the basin surface as a sink plane and the records stage B needs.
+
+use std::collections::HashSet;
+
+use nalgebra::Vector3;
+use waterfall_sph::solver::{
+    AirDrag, LipEmitter, ParticleClass, RemovalCause, Scene as SphScene, Sink, Solver,
+    SolverParams, StepSize,
+};
+
+use crate::error::CouplingError;
+use crate::record::{Cause, Class, Event, ParticleEvent, RecordHeader, StepTotals};
+use crate::scene::Scene;
+
+/// Converts the SPH crate's class.
+pub fn class_of(c: ParticleClass) -> Class {
+    match c {
+        ParticleClass::MainStream => Class::MainStream,
+        ParticleClass::FreeSurface => Class::FreeSurface,
+        ParticleClass::Isolated => Class::Isolated,
+    }
+}
+
+/// The stream simulation of stage A.
+#[derive(Debug, Clone)]
+pub struct StageA {
+    scene: Scene,
+    solver: Solver<f64, 3>,
+    isolated_seen: HashSet<u64>,
+    basin: f64,
+    left_domain: f64,
+    events: Vec<Event>,
+    header: RecordHeader,
+}
+
+impl StageA {
+    /// Builds the SPH scene of stage A (A1): the domain around the stream's reach, the lip
+    /// emitter at the top, the half-space sink at the basin surface.
+    ///
+    /// # Errors
+    /// [`CouplingError::Scene`] for an invalid scene, [`CouplingError::Sph`] if the SPH crate
+    /// refuses its parameters.
+    pub fn new(scene: &Scene) -> Result<Self, CouplingError> {
+        scene.validate()?;
+        let s = &scene.stream;
+        let mut params = SolverParams::<f64, 3>::water(s.particle_spacing, s.sound_speed_scale);
+        params.rest_density = Scene::WATER_DENSITY;
+        params.smoothing_ratio = s.smoothing_ratio;
+        params.alpha_free = s.alpha_free;
+        params.alpha_iso = s.alpha_iso;
+        params.max_dt = s.max_dt;
+        params.gravity = Vector3::new(0.0, 0.0, -scene.air.gravity);
+        if s.air_drag_coefficient > 0.0 {
+            params.air_drag = Some(AirDrag {
+                air_density: scene.air_density(),
+                drag_coefficient: s.air_drag_coefficient,
+                diameter: None,
+                air_velocity: Vector3::zeros(),
+            });
+        }
+        let zb = scene.basin.surface_height;
+        let m = s.domain_margin + 2.0 * s.particle_spacing;
+        let reach = scene.reach();
+        let domain_min = Vector3::new(-0.5 * s.lip_width - m, -m, zb - m.max(1.0));
+        let domain_max = Vector3::new(
+            0.5 * s.lip_width + m,
+            reach + m,
+            zb + s.fall_height + s.lip_thickness + m,
+        );
+        let lip = scene.lip_center();
+        let sph = SphScene::new(params, domain_min, domain_max)
+            .emitter(LipEmitter {
+                center: Vector3::new(lip[0], lip[1], lip[2]),
+                velocity: Vector3::new(0.0, scene.lip_velocity(), 0.0),
+                width_direction: Vector3::x(),
+                width: s.lip_width,
+                thickness: s.lip_thickness,
+                flow_rate: s.flow_rate,
+                start_time: 0.0,
+                stop_time: None,
+            })
+            .sink(Sink::HalfSpace {
+                point: Vector3::new(0.0, 0.0, zb),
+                normal: Vector3::z(),
+            });
+        let solver = sph.build().map_err(|e| CouplingError::Sph(e.to_string()))?;
+        let header = RecordHeader {
+            scene_hash: scene.stream_hash(),
+            particle_mass: solver.particle_mass(),
+            mass_flow: scene.mass_flow_rate(),
+        };
+        Ok(Self {
+            scene: scene.clone(),
+            solver,
+            isolated_seen: HashSet::new(),
+            basin: 0.0,
+            left_domain: 0.0,
+            events: Vec::new(),
+            header,
+        })
+    }
+
+    /// The record header of this stage.
+    pub fn header(&self) -> RecordHeader {
+        self.header
+    }
+
+    /// The SPH solver (positions, velocities, classes, ids of the stream particles).
+    pub fn solver(&self) -> &Solver<f64, 3> {
+        &self.solver
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.solver.time()
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.solver.steps()
+    }
+
+    /// Whether the stage has reached `stream.duration`.
+    pub fn done(&self) -> bool {
+        self.time() >= self.scene.stream.duration
+    }
+
+    /// The stream totals now.
+    pub fn totals(&self) -> StepTotals {
+        let m = self.solver.particle_mass();
+        StepTotals {
+            step: self.solver.steps(),
+            time: self.solver.time(),
+            dt: 0.0,
+            emitted: self.solver.emitted_particles() as f64 * m,
+            stream: self.solver.total_fluid_mass(),
+            basin: self.basin,
+            left_domain: self.left_domain,
+            particles: self.solver.len() as u64,
+        }
+    }
+
+    /// One SPH step (A2–A5): returns its records, the removals and first isolations in
+    /// particle order, then the step's totals.
+    ///
+    /// # Errors
+    /// [`CouplingError::Sph`] if the solver fails (a blow-up it diagnoses).
+    pub fn step(&mut self) -> Result<&[Event], CouplingError> {
+        let report = self
+            .solver
+            .step(StepSize::Adaptive)
+            .map_err(|e| CouplingError::Sph(e.to_string()))?;
+        self.events.clear();
+        for r in &report.removed {
+            let cause = match r.cause {
+                RemovalCause::Sink(_) => Cause::Basin,
+                RemovalCause::LeftDomain => Cause::LeftDomain,
+            };
+            match cause {
+                Cause::Basin => self.basin += r.mass,
+                Cause::LeftDomain => self.left_domain += r.mass,
+            }
+            self.isolated_seen.remove(&r.id);
+            self.events.push(Event::Removal(
+                ParticleEvent {
+                    id: r.id,
+                    time: r.time,
+                    position: r.position,
+                    velocity: r.velocity,
+                    mass: r.mass,
+                    class: class_of(r.class),
+                },
+                cause,
+            ));
+        }
+        let m = self.solver.particle_mass();
+        let t = self.solver.time();
+        let s = &self.solver;
+        for i in 0..s.len() {
+            if s.classes()[i] == ParticleClass::Isolated && self.isolated_seen.insert(s.ids()[i]) {
+                self.events.push(Event::Isolation(ParticleEvent {
+                    id: s.ids()[i],
+                    time: t,
+                    position: s.positions()[i],
+                    velocity: s.velocities()[i],
+                    mass: m,
+                    class: Class::Isolated,
+                }));
+            }
+        }
+        let mut totals = self.totals();
+        totals.dt = report.dt;
+        self.events.push(Event::Step(totals));
+        Ok(&self.events)
+    }
+
+    /// Mass balance of the stream (kg): emitted − (stream + basin + left domain).
+    pub fn residual(&self) -> f64 {
+        let t = self.totals();
+        t.emitted - (t.stream + t.basin + t.left_domain)
+    }
+}

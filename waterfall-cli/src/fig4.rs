@@ -1,0 +1,86 @@
+//! The paper's Fig. 4 as a number: the fraction of cloud mass that first appears beside the
+//! stream (born higher than `fig4.basin_zone_height` above the basin surface) versus from
+//! the basin, for the previous method (spray from isolated particles, Fig. 4(a)) and the
+//! proposed one (spray from basin impacts, Fig. 4(b)), from one stage-A record.
+
+use std::path::Path;
+
+use waterfall_coupling::{CloudOrigin, Scene, SprayMethod};
+
+use crate::run::{self, Ending, Options, RunDir};
+
+/// Both methods' cloud origins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fig4 {
+    /// Previous method (Fig. 4(a)).
+    pub previous: CloudOrigin,
+    /// Proposed method (Fig. 4(b)).
+    pub proposed: CloudOrigin,
+    /// Height of the basin zone (m).
+    pub basin_zone_height: f64,
+}
+
+impl Fig4 {
+    /// The table `waterfall fig4` prints.
+    pub fn table(&self) -> String {
+        let row = |name: &str, o: &CloudOrigin| {
+            format!(
+                "{name:<34} {:>10.4} {:>10.4} {:>9.1} %",
+                o.from_basin,
+                o.beside_stream,
+                100.0 * o.beside_fraction()
+            )
+        };
+        format!(
+            "Fig. 4 as a number: where the cloud first appears (vapour born within {} m of the basin surface = from the basin)\n{:<34} {:>10} {:>10} {:>11}\n{}\n{}",
+            self.basin_zone_height,
+            "method",
+            "basin kg",
+            "beside kg",
+            "beside",
+            row("previous (isolated particles, 4a)", &self.previous),
+            row("proposed (basin impacts, 4b)", &self.proposed)
+        )
+    }
+}
+
+/// Runs stage A once (or reuses its record) and stage B with each method, under `root`.
+///
+/// # Errors
+/// A message naming what failed, or that a stage was interrupted.
+pub fn run(scene: &Scene, root: &Path, opts: &Options) -> Result<Fig4, String> {
+    let dir = RunDir::new(root);
+    let reuse = !opts.fresh
+        && waterfall_coupling::Record::read(&dir.record())
+            .map(|r| r.header.scene_hash == scene.stream_hash())
+            .unwrap_or(false);
+    if !reuse {
+        let (_, end) = run::stage_a(scene, &dir, opts)?;
+        if end == Ending::Interrupted {
+            return Err("stage A was interrupted; run the same command again to resume".into());
+        }
+    }
+    let mut out = [CloudOrigin::default(); 2];
+    for (k, (m, name)) in [
+        (SprayMethod::IsolatedParticles, "previous"),
+        (SprayMethod::BasinImpacts, "proposed"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = scene.clone();
+        s.spray.method = m;
+        s.run.ply = false;
+        s.run.cloud_frames = false;
+        let (_, end, b) = run::stage_b(&s, &dir.record(), &RunDir::new(&root.join(name)), opts)?;
+        if end == Ending::Interrupted {
+            return Err("stage B was interrupted; run the same command again to resume".into());
+        }
+        out[k] = b.cloud_origin();
+    }
+    Ok(Fig4 {
+        previous: out[0],
+        proposed: out[1],
+        basin_zone_height: scene.fig4.basin_zone_height,
+    })
+}
