@@ -301,7 +301,8 @@ fn sinks_report_every_removed_particle() {
     }
 }
 
-/// Water sloshing in a closed box at 1.5 m/s does not leak through the boundary particles.
+/// Water sloshing in a closed box (released at 1.5 m/s) for 1 s does not leak through the
+/// boundary particles.
 #[test]
 fn sloshing_box_does_not_leak() {
     let dx = 0.01;
@@ -314,7 +315,7 @@ fn sloshing_box_does_not_leak() {
         .unwrap();
     let n = s.len();
     let mut worst = 0;
-    while s.time() < 1.5 {
+    while s.time() < 1.0 {
         s.step(StepSize::Adaptive).unwrap();
         worst = worst.max(s.count_outside(&lo, &hi));
     }

@@ -28,6 +28,9 @@ pub(crate) struct CellList<T: SolverFloat, const D: usize> {
     radius: T,
     /// Bucket b holds sorted particles `starts[b]..starts[b + 1]`.
     starts: Vec<u32>,
+    /// Optional (row-major mode): whether any particle lies in the (2R+1)^D block of cells
+    /// around each cell; lets a query far from every particle return at once.
+    near: Vec<bool>,
 }
 
 #[inline(always)]
@@ -50,6 +53,7 @@ impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
             mask: 0,
             radius: T::one(),
             starts: Vec::new(),
+            near: Vec::new(),
         }
     }
 }
@@ -120,6 +124,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
             mask: 0,
             radius,
             starts: Vec::new(),
+            near: Vec::new(),
         };
         let mut total: f64 = 1.0;
         if n > 0 {
@@ -157,6 +162,55 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
         }
         list.starts = starts;
         (list, perm)
+    }
+
+    /// Builds the "near" mask (row-major mode only; a no-op when hashed). Worth it for a static
+    /// set queried often by points mostly far from it (the boundary particles).
+    pub fn build_near_mask(&mut self) {
+        if self.hashed || self.starts.len() < 2 {
+            return;
+        }
+        let cells = self.starts.len() - 1;
+        let mut near = vec![false; cells];
+        let span = SPAN.pow(D as u32);
+        for cell in 0..cells {
+            if self.starts[cell + 1] == self.starts[cell] {
+                continue;
+            }
+            let mut c = [0i64; D];
+            let mut rem = cell as i64;
+            for k in 0..D {
+                c[k] = rem % self.dims[k];
+                rem /= self.dims[k];
+            }
+            'cells: for r in 0..span {
+                let mut cc = c;
+                let mut code = r;
+                for k in 0..D {
+                    cc[k] += (code % SPAN) as i64 - REACH;
+                    code /= SPAN;
+                    if cc[k] < 0 || cc[k] >= self.dims[k] {
+                        continue 'cells;
+                    }
+                }
+                near[self.linear(&cc)] = true;
+            }
+        }
+        self.near = near;
+    }
+
+    /// False only if no particle can lie within the query radius of `x` (mask built).
+    #[inline(always)]
+    pub fn maybe_near(&self, x: &SVector<T, D>) -> bool {
+        if self.near.is_empty() {
+            return true;
+        }
+        let c = self.cell_of(x);
+        if (0..D).any(|k| c[k] < 0 || c[k] >= self.dims[k]) {
+            // Outside the box: the clipped rows still reach particles within R cells.
+            return true;
+        }
+        self.near[self.linear(&c)]
     }
 
     /// Calls `f(start, end)` for ranges of sorted particles that cover the cells within the
@@ -203,8 +257,16 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 if g2 >= r2 {
                     continue;
                 }
-                let lo0 = (c[0] - REACH).max(0);
-                let hi0 = (c[0] + REACH).min(self.dims[0] - 1);
+                // Clip the row to the cells within the remaining radius along axis 0.
+                let rest = r2 - g2;
+                let mut lo0 = (c[0] - REACH).max(0);
+                while lo0 < c[0] && gap2(0, lo0) >= rest {
+                    lo0 += 1;
+                }
+                let mut hi0 = (c[0] + REACH).min(self.dims[0] - 1);
+                while hi0 > c[0] && gap2(0, hi0) >= rest {
+                    hi0 -= 1;
+                }
                 if lo0 > hi0 {
                     continue;
                 }
@@ -273,29 +335,66 @@ pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
     skip_self: bool,
     chunks: &mut Vec<NeighbourChunk>,
 ) {
+    let mut unused = Vec::new();
+    neighbour_lists_sum(
+        list,
+        points,
+        queries,
+        h2,
+        skip_self,
+        chunks,
+        &mut unused,
+        |_, _| T::zero(),
+    );
+}
+
+/// As [`neighbour_lists`], and also `sums[q] = Σ_j weight(j, r²_qj)` over the neighbours found
+/// (the density sum fused into the search: the candidates are in cache already). With an empty
+/// `sums` nothing is summed.
+pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
+    list: &CellList<T, D>,
+    points: &[SVector<T, D>],
+    queries: &[SVector<T, D>],
+    h2: T,
+    skip_self: bool,
+    chunks: &mut Vec<NeighbourChunk>,
+    sums: &mut [T],
+    weight: impl Fn(usize, T) -> T + Sync,
+) {
     let nchunks = queries.len().div_ceil(CHUNK);
     chunks.resize_with(nchunks, NeighbourChunk::default);
     chunks.truncate(nchunks);
+    let summing = !sums.is_empty();
+    let mut dummy = vec![T::zero(); if summing { 0 } else { queries.len() }];
+    let out: &mut [T] = if summing { sums } else { &mut dummy };
     chunks
         .par_iter_mut()
         .zip(queries.par_chunks(CHUNK))
+        .zip(out.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(ci, (chunk, qs))| {
+        .for_each(|(ci, ((chunk, qs), out))| {
             chunk.offsets.clear();
             chunk.index.clear();
             chunk.offsets.push(0);
             let base = ci * CHUNK;
             for (q, x) in qs.iter().enumerate() {
                 let me = base + q;
-                list.for_each_range(x, |s, e| {
-                    for (j, p) in points[s..e].iter().enumerate() {
-                        let j = s + j;
-                        let d = x - p;
-                        if d.norm_squared() < h2 && !(skip_self && j == me) {
-                            chunk.index.push(j as u32);
+                let mut sum = T::zero();
+                if list.maybe_near(x) {
+                    list.for_each_range(x, |s, e| {
+                        for (j, p) in points[s..e].iter().enumerate() {
+                            let j = s + j;
+                            let r2 = (x - p).norm_squared();
+                            if r2 < h2 && !(skip_self && j == me) {
+                                chunk.index.push(j as u32);
+                                if summing {
+                                    sum += weight(j, r2);
+                                }
+                            }
                         }
-                    }
-                });
+                    });
+                }
+                out[q] = sum;
                 chunk.offsets.push(chunk.index.len() as u32);
             }
         });
@@ -343,8 +442,9 @@ mod tests {
             pts.push(d);
             pts.push(d);
             pts.push(Vector3::repeat(spread));
-            let (list, perm) = CellList::build(&pts, h);
+            let (mut list, perm) = CellList::build(&pts, h);
             assert_eq!(list.hashed, spread > 1.0);
+            list.build_near_mask();
             let sorted: Vec<_> = perm.iter().map(|&i| pts[i as usize]).collect();
             let mut chunks = Vec::new();
             neighbour_lists(&list, &sorted, &sorted, h * h, true, &mut chunks);

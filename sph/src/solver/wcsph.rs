@@ -11,7 +11,7 @@ use super::emitter::EmitterState;
 use super::eos::TaitEos;
 use super::error::{SolverError, StabilityLimit};
 use super::float::{Kernels, SolverFloat, lit, to_f64};
-use super::grid::{CHUNK, CellList, NeighbourChunk, neighbour_lists};
+use super::grid::{CHUNK, CellList, NeighbourChunk, neighbour_lists, neighbour_lists_sum};
 use super::params::{DragScope, SolverParams, Viscosity};
 use super::scene::Scene;
 use super::sink::{RemovalCause, RemovalEvent, Sink};
@@ -126,6 +126,9 @@ pub struct Solver<T: SolverFloat, const D: usize> {
     fgrid: CellList<T, D>,
     fnb: Vec<NeighbourChunk>,
     bnb: Vec<NeighbourChunk>,
+    fsum: Vec<T>,
+    bsum: Vec<T>,
+    prr: Vec<T>,
     emitters: Vec<EmitterState<T, D>>,
     sinks: Vec<Sink<T, D>>,
     gradient_moment: T,
@@ -187,7 +190,8 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         for w in &scene.walls {
             w.sample(dx, layers, &mut boundary)?;
         }
-        let (bgrid, perm) = CellList::build(&boundary, h);
+        let (mut bgrid, perm) = CellList::build(&boundary, h);
+        bgrid.build_near_mask();
         let boundary: Vec<_> = perm.iter().map(|&i| boundary[i as usize]).collect();
         let mut bself = Vec::new();
         neighbour_lists(&bgrid, &boundary, &boundary, kernels.h2, false, &mut bself);
@@ -268,6 +272,9 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             fgrid: CellList::default(),
             fnb: Vec::new(),
             bnb: Vec::new(),
+            fsum: Vec::new(),
+            bsum: Vec::new(),
+            prr: Vec::new(),
             emitters,
             sinks,
             gradient_moment,
@@ -320,21 +327,30 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 *id = ids[j as usize];
             });
         self.fgrid = grid;
-        neighbour_lists(
+        // Neighbour lists with the density sums fused in: fluid Σ_j W_d, boundary Σ_k ψ_k W_d.
+        let k = self.kernels;
+        self.fsum.resize(n, T::zero());
+        self.bsum.resize(n, T::zero());
+        neighbour_lists_sum(
             &self.fgrid,
             &self.next.x,
             &self.next.x,
-            self.kernels.h2,
+            k.h2,
             true,
             &mut self.fnb,
+            &mut self.fsum,
+            |_, r2| k.w_density(r2),
         );
-        neighbour_lists(
+        let psi = &self.psi;
+        neighbour_lists_sum(
             &self.bgrid,
             &self.boundary,
             &self.next.x,
-            self.kernels.h2,
+            k.h2,
             false,
             &mut self.bnb,
+            &mut self.bsum,
+            |b, r2| psi[b] * k.w_density(r2),
         );
     }
 
@@ -353,36 +369,29 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let self_density = m * k.w_density(T::zero());
         let nx = &self.next.x;
 
-        // Density by summation (poly6), Akinci boundary term; Tait pressure; class.
+        // Density by summation (poly6, summed during the search), Akinci boundary term; Tait
+        // pressure; class; p/ρ² for the force loop.
+        let fsum = &self.fsum;
+        let bsum = &self.bsum;
+        self.prr.resize(nx.len(), T::zero());
         self.next
             .rho
-            .par_chunks_mut(CHUNK)
-            .zip(self.next.p.par_chunks_mut(CHUNK))
-            .zip(self.next.class.par_chunks_mut(CHUNK))
+            .par_iter_mut()
+            .zip(self.next.p.par_iter_mut())
+            .zip(self.next.class.par_iter_mut())
+            .zip(self.prr.par_iter_mut())
             .enumerate()
-            .for_each(|(c, ((rho, p), class))| {
-                let base = c * CHUNK;
-                for q in 0..rho.len() {
-                    let xi = nx[base + q];
-                    let mut s = T::zero();
-                    for &j in fnb[c].of(q) {
-                        s += k.w_density((xi - nx[j as usize]).norm_squared());
-                    }
-                    let mut sb = T::zero();
-                    for &b in bnb[c].of(q) {
-                        let b = b as usize;
-                        sb += psi[b] * k.w_density((xi - boundary[b]).norm_squared());
-                    }
-                    let r = self_density + m * s + sb;
-                    rho[q] = r;
-                    p[q] = eos.pressure(r);
-                    class[q] = classifier.classify(r);
-                }
+            .for_each(|(i, (((rho, p), class), prr))| {
+                let r = self_density + m * fsum[i] + bsum[i];
+                *rho = r;
+                *p = eos.pressure(r);
+                *class = classifier.classify(r);
+                *prr = *p / (r * r);
             });
 
         // Accelerations: symmetric pressure (spiky), viscosity, gravity, air drag.
         let rho = &self.next.rho;
-        let pr = &self.next.p;
+        let prr = &self.prr;
         let cls = &self.next.class;
         let nv = &self.next.v;
         let g = self.params.gravity;
@@ -421,7 +430,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         continue;
                     }
                     let rhoi = rho[i];
-                    let pi_r = pr[i] / (rhoi * rhoi);
+                    let pi_r = prr[i];
                     let mut s = SVector::<T, D>::zeros();
                     for &j in fl {
                         let j = j as usize;
@@ -431,7 +440,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         let f = k.spiky_factor(r);
                         let rhoj = rho[j];
                         // −m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij with ∇W_ij = −f x_ij.
-                        let mut coef = m * (pi_r + pr[j] / (rhoj * rhoj)) * f;
+                        let mut coef = m * (pi_r + prr[j]) * f;
                         match viscosity {
                             Viscosity::Artificial { alpha } => {
                                 let vx = (vi - nv[j]).dot(&xij);
