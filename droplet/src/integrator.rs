@@ -172,13 +172,14 @@ impl<T: Real> Consts<T> {
 }
 
 /// φ₁(z) = (1 − e^{−z})/z and φ₂(z) = (1 − φ₁(z))/z for z ≥ 0, with e^{−z}; accurate to
-/// rounding for every z (Taylor series of φ₂ below z = 0.5).
+/// rounding for every z (Taylor series of φ₂ below z = 0.1; above, the closed forms lose at
+/// most 2ε/z² ≤ 2·10⁻¹⁴ relative to cancellation in f64).
 #[inline(always)]
 pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
     let e = (-z).exp();
-    if z < lit(0.5) {
-        // φ₂(z) = Σ_k (−z)^k / (k+2)!, 13 terms: truncation below 1e-16 for z < 0.5.
-        const C: [f64; 13] = [
+    if z < lit(0.1) {
+        // φ₂(z) = Σ_k (−z)^k / (k+2)!, 9 terms: truncation below 1e-16 for z < 0.1.
+        const C: [f64; 9] = [
             1.0 / 2.0,
             -1.0 / 6.0,
             1.0 / 24.0,
@@ -188,20 +189,14 @@ pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
             1.0 / 40320.0,
             -1.0 / 362880.0,
             1.0 / 3628800.0,
-            -1.0 / 39916800.0,
-            1.0 / 479001600.0,
-            -1.0 / 6227020800.0,
-            1.0 / 87178291200.0,
         ];
-        // Estrin's scheme: a short dependency chain instead of 13 sequential multiply-adds.
+        // Estrin's scheme: a short dependency chain instead of sequential multiply-adds.
         let c = |i: usize| lit::<T>(C[i]);
         let z2 = z * z;
         let z4 = z2 * z2;
-        let z8 = z4 * z4;
         let q0 = (c(0) + c(1) * z) + (c(2) + c(3) * z) * z2;
         let q1 = (c(4) + c(5) * z) + (c(6) + c(7) * z) * z2;
-        let q2 = (c(8) + c(9) * z) + (c(10) + c(11) * z) * z2;
-        let p2 = (q0 + q1 * z4) + (q2 + c(12) * z4) * z8;
+        let p2 = q0 + (q1 + c(8) * z4) * z4;
         (e, T::one() - z * p2, p2)
     } else {
         let iz = T::one() / z;
@@ -319,22 +314,33 @@ mod tests {
 
     #[test]
     fn phi_functions_match_their_definitions() {
-        for &z in &[0.0f64, 1e-8, 1e-3, 0.1, 0.49, 0.5, 0.51, 2.0, 50.0, 1e6] {
+        for &z in &[
+            0.0f64, 1e-8, 1e-3, 0.09, 0.1, 0.11, 0.49, 0.5, 2.0, 50.0, 1e6,
+        ] {
             let (e, p1, p2) = phi12(z);
             assert_eq!(e, (-z).exp());
             if z > 1e-3 {
                 let p1d = -(-z).exp_m1() / z;
                 assert!((p1 - p1d).abs() <= 1e-15 * p1d.max(1e-300), "phi1({z})");
             }
-            if z >= 0.5 {
+            if z >= 0.1 {
                 assert!((p2 - (1.0 - p1) / z).abs() <= 1e-15);
+            }
+            // φ₂ from its series to 30 terms (exact enough for z ≤ 2).
+            if z <= 2.0 {
+                let (mut term, mut sum) = (0.5f64, 0.0f64);
+                for k in 0..30 {
+                    sum += term;
+                    term *= -z / (k as f64 + 3.0);
+                }
+                assert!((p2 - sum).abs() <= 3e-14 * sum, "phi2({z}) = {p2} vs {sum}");
             }
             assert!(p1 <= 1.0 && p1 > 0.0 && p2 <= 0.5 && p2 > 0.0);
         }
-        // Continuity across the series switch at z = 0.5.
-        let (_, a1, a2) = phi12(0.5 - 1e-15);
-        let (_, b1, b2) = phi12(0.5f64);
-        assert!((a1 - b1).abs() < 1e-14 && (a2 - b2).abs() < 1e-14);
+        // Continuity across the series switch at z = 0.1.
+        let (_, a1, a2) = phi12(0.1 - 1e-16);
+        let (_, b1, b2) = phi12(0.1f64);
+        assert!((a1 - b1).abs() < 1e-14 && (a2 - b2).abs() < 3e-14);
         // φ₂(0) = 1/2, φ₁(0) = 1.
         assert_eq!(phi12(0.0f64), (1.0, 1.0, 0.5));
     }
