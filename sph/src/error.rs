@@ -83,6 +83,16 @@ pub(crate) fn check_positive<T: crate::Real>(name: &'static str, h: T) -> Result
     }
 }
 
+/// Checks that a parameter is finite and `≥ 0`.
+pub(crate) fn check_non_negative<T: crate::Real>(name: &'static str, x: T) -> Result<()> {
+    let v = x.to_f64();
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SphError::invalid(name, v, "finite and >= 0"))
+    }
+}
+
 /// Checks that `D` is 1, 2 or 3.
 pub(crate) fn check_dim(dim: usize) -> Result<()> {
     if (1..=3).contains(&dim) {

@@ -363,8 +363,7 @@ pub fn viscosity_accelerations_morris<T: Real, K: Kernel<T, D>, const D: usize>(
     u: &[SVector<T, D>],
 ) -> Result<Vec<SVector<T, D>>> {
     check(p, nl, u.len())?;
-    crate::error::check_positive("nu", nu)
-        .or_else(|e| if nu == T::zero() { Ok(()) } else { Err(e) })?;
+    crate::error::check_non_negative("nu", nu)?;
     let eta = T::of(BROOKSHAW_ETA_OVER_H) * kernel.h();
     let eta2 = eta * eta;
     Ok(pair_sum(p, nl, |i, j, xij, r| {
@@ -385,8 +384,7 @@ pub fn viscosity_accelerations_muller<T: Real, K: Kernel<T, D>, const D: usize>(
     u: &[SVector<T, D>],
 ) -> Result<Vec<SVector<T, D>>> {
     check(p, nl, u.len())?;
-    crate::error::check_positive("mu", mu)
-        .or_else(|e| if mu == T::zero() { Ok(()) } else { Err(e) })?;
+    crate::error::check_non_negative("mu", mu)?;
     Ok(pair_sum(p, nl, |i, j, _, r| {
         (u[j] - u[i]) * (mu / p.rho[i] * p.volume(j) * kernel.laplacian_w(r))
     }))
