@@ -107,6 +107,13 @@ fn benches(c: &mut Criterion) {
         Integrator::ImplicitEuler,
         StillAir,
     );
+    bench_case::<f32, _>(
+        c,
+        "f32/still/constant_cr/implicit_euler",
+        Drag::constant(0.44).unwrap(),
+        Integrator::ImplicitEuler,
+        StillAir,
+    );
     bench_case::<f64, _>(
         c,
         "f64/still/schiller_naumann/exp_midpoint",
