@@ -1,0 +1,377 @@
+//! Advection schemes: Stam's semi-Lagrangian step with trilinear interpolation (Stam 1999),
+//! MacCormack (Selle, Fedkiw, Kim, Liu & Rossignac 2008) and BFECC (Kim, Liu, Llamas &
+//! Rossignac 2005) with the min/max limiter of Selle et al., and a conservative donor-cell
+//! (first-order upwind finite-volume) scalar transport for exact mass accounting.
+
+use rayon::prelude::*;
+
+use crate::grid::{Field, MacVelocity};
+
+/// Which advection scheme moves velocity and (unless [`MassTransport::FluxForm`]) scalars.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AdvectionScheme {
+    /// Semi-Lagrangian backtrace with trilinear interpolation (Stam 1999): unconditionally
+    /// stable, first order at fixed CFL.
+    #[default]
+    SemiLagrangian,
+    /// MacCormack forward–backward correction with a min/max clamp (Selle et al. 2008):
+    /// second order in smooth regions, one extra backtrace.
+    MacCormack,
+    /// MacCormack without the clamp: second order also at extrema, but not bounded (may
+    /// overshoot and, for scalars, go negative); for diagnosis.
+    MacCormackUnlimited,
+    /// Back and forth error compensation and correction (Kim et al. 2005) with the same
+    /// clamp: second order, two extra backtraces.
+    Bfecc,
+}
+
+/// How the transported scalars account for mass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MassTransport {
+    /// Advect scalars with the velocity scheme and report the mass change (semi-Lagrangian
+    /// advection does not conserve mass).
+    #[default]
+    Report,
+    /// Advect with the velocity scheme, then rescale the vapour field so that the mass after
+    /// advection equals the mass before minus the estimated boundary outflow (a documented
+    /// global correction: the ledger balances to round-off, local mass errors are smeared).
+    GlobalCorrection,
+    /// Conservative donor-cell finite-volume fluxes through the MAC faces, sub-stepped so
+    /// that the cell CFL sum stays ≤ 0.9: mass changes only by the fluxes through open
+    /// boundaries, exact to round-off; first order and diffusive.
+    FluxForm,
+}
+
+/// An index box `lo ..hi` (exclusive) of samples on which advection is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IndexBox {
+    /// Lower corner (inclusive).
+    pub lo: [usize; 3],
+    /// Upper corner (exclusive).
+    pub hi: [usize; 3],
+}
+
+impl IndexBox {
+    /// The whole of a field with `n` samples per axis.
+    pub fn full(n: [usize; 3]) -> Self {
+        Self { lo: [0; 3], hi: n }
+    }
+
+    /// Number of samples in the box.
+    pub fn count(&self) -> usize {
+        (0..3)
+            .map(|a| self.hi[a].saturating_sub(self.lo[a]))
+            .product()
+    }
+}
+
+/// One semi-Lagrangian pass: `dst(x) = src(x − σ Δt u(x))` for the samples of `dst` inside
+/// `region` (`sign` = ±1 selects forward or backward tracing); also writes the min / max of
+/// the interpolation stencil into `bounds` if given. `dt_cells` = Δt / h (s m⁻¹).
+pub(crate) fn sl_pass(
+    src: &Field,
+    vel: &MacVelocity,
+    dt_cells: f64,
+    dst: &mut [f64],
+    region: IndexBox,
+    rk2: bool,
+    mut bounds: Option<(&mut [f64], &mut [f64])>,
+) {
+    let n = src.n;
+    let off = src.offset;
+    let slab = n[0] * n[1];
+    // samples of a face component sit exactly on faces of the velocity grid
+    let face_axis = (0..3).find(|&a| vel.component(a).n == n && vel.component(a).offset == off);
+    let body = |k: usize, out: &mut [f64], lo: Option<&mut [f64]>, hi: Option<&mut [f64]>| {
+        if k < region.lo[2] || k >= region.hi[2] {
+            return;
+        }
+        let (mut lo, mut hi) = (lo, hi);
+        for j in region.lo[1]..region.hi[1] {
+            for i in region.lo[0]..region.hi[0] {
+                let s = [i as f64 + off[0], j as f64 + off[1], k as f64 + off[2]];
+                let u = match face_axis {
+                    Some(a) => vel.at_face(a, i, j, k),
+                    None => vel.sample_cells(s),
+                };
+                let u = if rk2 {
+                    // midpoint rule for the characteristic (Stam 1999 traces with RK2)
+                    let m = [
+                        s[0] - 0.5 * dt_cells * u[0],
+                        s[1] - 0.5 * dt_cells * u[1],
+                        s[2] - 0.5 * dt_cells * u[2],
+                    ];
+                    vel.sample_cells(m)
+                } else {
+                    u
+                };
+                let d = [
+                    s[0] - dt_cells * u[0],
+                    s[1] - dt_cells * u[1],
+                    s[2] - dt_cells * u[2],
+                ];
+                let l = i + n[0] * j;
+                if let (Some(lo), Some(hi)) = (lo.as_deref_mut(), hi.as_deref_mut()) {
+                    let (v, a, b) = src.sample_cells_bounds(d);
+                    out[l] = v;
+                    lo[l] = a;
+                    hi[l] = b;
+                } else {
+                    out[l] = src.sample_cells(d);
+                }
+            }
+        }
+    };
+    match bounds.take() {
+        Some((lo, hi)) => {
+            dst.par_chunks_mut(slab)
+                .zip(lo.par_chunks_mut(slab).zip(hi.par_chunks_mut(slab)))
+                .enumerate()
+                .for_each(|(k, (o, (l, h)))| body(k, o, Some(l), Some(h)));
+        }
+        None => {
+            dst.par_chunks_mut(slab)
+                .enumerate()
+                .for_each(|(k, o)| body(k, o, None, None));
+        }
+    }
+}
+
+/// Advect `field` through `vel` over `dt` (s) with `scheme`, on the samples in `region`
+/// (other samples are left unchanged). `h` is the cell size (m); `rk2` traces the
+/// characteristic with the midpoint rule instead of one Euler step.
+pub fn advect_field(
+    field: &mut Field,
+    vel: &MacVelocity,
+    dt: f64,
+    h: f64,
+    scheme: AdvectionScheme,
+    region: IndexBox,
+    rk2: bool,
+) {
+    if region.count() == 0 {
+        return;
+    }
+    let dtc = dt / h;
+    let len = field.data.len();
+    match scheme {
+        AdvectionScheme::SemiLagrangian => {
+            let mut out = field.data.clone();
+            sl_pass(field, vel, dtc, &mut out, region, rk2, None);
+            field.data = out;
+        }
+        AdvectionScheme::MacCormack | AdvectionScheme::MacCormackUnlimited => {
+            let limit = scheme == AdvectionScheme::MacCormack;
+            let mut lo = vec![0.0; len];
+            let mut hi = vec![0.0; len];
+            let mut fwd = field.clone();
+            sl_pass(
+                field,
+                vel,
+                dtc,
+                &mut fwd.data,
+                region,
+                rk2,
+                Some((&mut lo, &mut hi)),
+            );
+            let mut back = field.data.clone();
+            sl_pass(&fwd, vel, -dtc, &mut back, region, rk2, None);
+            let src = &field.data;
+            let out: Vec<f64> = (0..len)
+                .into_par_iter()
+                .map(|l| {
+                    let v = fwd.data[l] + 0.5 * (src[l] - back[l]);
+                    if limit { v.clamp(lo[l], hi[l]) } else { v }
+                })
+                .collect();
+            // Samples outside `region` were never written: keep them.
+            field.data = restrict_to(region, field.n, out, &field.data);
+        }
+        AdvectionScheme::Bfecc => {
+            let mut lo = vec![0.0; len];
+            let mut hi = vec![0.0; len];
+            let mut fwd = field.clone();
+            sl_pass(
+                field,
+                vel,
+                dtc,
+                &mut fwd.data,
+                region,
+                rk2,
+                Some((&mut lo, &mut hi)),
+            );
+            let mut back = field.data.clone();
+            sl_pass(&fwd, vel, -dtc, &mut back, region, rk2, None);
+            let mut corr = field.clone();
+            corr.data
+                .par_iter_mut()
+                .zip(back.par_iter())
+                .zip(field.data.par_iter())
+                .for_each(|((c, b), s)| {
+                    *c = s + 0.5 * (s - b);
+                });
+            let mut out = field.data.clone();
+            sl_pass(&corr, vel, dtc, &mut out, region, rk2, None);
+            let src = &field.data;
+            let res: Vec<f64> = (0..len)
+                .into_par_iter()
+                .map(|l| {
+                    if lo[l] > hi[l] {
+                        src[l]
+                    } else {
+                        out[l].clamp(lo[l], hi[l])
+                    }
+                })
+                .collect();
+            field.data = restrict_to(region, field.n, res, &field.data);
+        }
+    }
+}
+
+/// Take `new` inside `region` and `old` outside it.
+fn restrict_to(region: IndexBox, n: [usize; 3], mut new: Vec<f64>, old: &[f64]) -> Vec<f64> {
+    if region == IndexBox::full(n) {
+        return new;
+    }
+    let slab = n[0] * n[1];
+    new.par_chunks_mut(slab)
+        .zip(old.par_chunks(slab))
+        .enumerate()
+        .for_each(|(k, (o, s))| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let inside = (region.lo[0]..region.hi[0]).contains(&i)
+                        && (region.lo[1]..region.hi[1]).contains(&j)
+                        && (region.lo[2]..region.hi[2]).contains(&k);
+                    if !inside {
+                        o[i + n[0] * j] = s[i + n[0] * j];
+                    }
+                }
+            }
+        });
+    new
+}
+
+/// One conservative donor-cell step of `∂ψ/∂t + ∇·(u ψ) = 0` for a cell-centred perturbation
+/// `psi` (background 0 outside the domain: inflow brings ψ = 0), on cells inside `region`.
+/// Returns the amount `Σ_boundary u_n ψ_upwind h² Δt` carried out through non-periodic domain
+/// faces (unit of ψ times m³); the update is exactly conservative: each face flux is
+/// computed identically for both of its cells.
+pub(crate) fn donor_cell_step(
+    psi: &mut Field,
+    vel: &MacVelocity,
+    dt: f64,
+    h: f64,
+    periodic: [bool; 3],
+    region: IndexBox,
+) -> f64 {
+    let n = psi.n;
+    let [nx, ny, nz] = n;
+    let slab = nx * ny;
+    let src = psi.data.clone();
+    let c = dt / h;
+    // Value of ψ in cell (i,j,k) with i possibly −1 or n (ghost): wrap or 0.
+    let get = |ci: isize, cj: isize, ck: isize| -> f64 {
+        let w = |v: isize, m: usize, p: bool| -> Option<usize> {
+            if v >= 0 && (v as usize) < m {
+                Some(v as usize)
+            } else if p {
+                Some(v.rem_euclid(m as isize) as usize)
+            } else {
+                None
+            }
+        };
+        match (
+            w(ci, nx, periodic[0]),
+            w(cj, ny, periodic[1]),
+            w(ck, nz, periodic[2]),
+        ) {
+            (Some(a), Some(b), Some(d)) => src[a + nx * (b + ny * d)],
+            _ => 0.0,
+        }
+    };
+    let flux = |u: f64, left: f64, right: f64| if u > 0.0 { u * left } else { u * right };
+    let outflow: f64 = psi
+        .data
+        .par_chunks_mut(slab)
+        .enumerate()
+        .map(|(k, out)| {
+            if k < region.lo[2] || k >= region.hi[2] {
+                return 0.0;
+            }
+            let mut lost = 0.0;
+            for j in region.lo[1]..region.hi[1] {
+                for i in region.lo[0]..region.hi[0] {
+                    let (ii, jj, kk) = (i as isize, j as isize, k as isize);
+                    let me = src[i + nx * (j + ny * k)];
+                    let fxm = flux(vel.u.at(i, j, k), get(ii - 1, jj, kk), me);
+                    let fxp = flux(vel.u.at(i + 1, j, k), me, get(ii + 1, jj, kk));
+                    let fym = flux(vel.v.at(i, j, k), get(ii, jj - 1, kk), me);
+                    let fyp = flux(vel.v.at(i, j + 1, k), me, get(ii, jj + 1, kk));
+                    let fzm = flux(vel.w.at(i, j, k), get(ii, jj, kk - 1), me);
+                    let fzp = flux(vel.w.at(i, j, k + 1), me, get(ii, jj, kk + 1));
+                    out[i + nx * j] = me - c * ((fxp - fxm) + (fyp - fym) + (fzp - fzm));
+                    if !periodic[0] {
+                        if i == 0 {
+                            lost -= fxm;
+                        }
+                        if i + 1 == nx {
+                            lost += fxp;
+                        }
+                    }
+                    if !periodic[1] {
+                        if j == 0 {
+                            lost -= fym;
+                        }
+                        if j + 1 == ny {
+                            lost += fyp;
+                        }
+                    }
+                    if !periodic[2] {
+                        if k == 0 {
+                            lost -= fzm;
+                        }
+                        if k + 1 == nz {
+                            lost += fzp;
+                        }
+                    }
+                }
+            }
+            lost
+        })
+        .sum();
+    outflow * h * h * dt
+}
+
+/// Explicit forward-Euler advection with central differences, `ψ ← ψ − Δt u·∇ψ`, on a
+/// cell-centred field: **unconditionally unstable** for pure advection (von Neumann
+/// amplification factor `|1 + i·CFL·sin(kh)| > 1`), provided only to show in the tests what
+/// the semi-Lagrangian step protects against.
+pub fn forward_euler_central(psi: &mut Field, vel: &MacVelocity, dt: f64, h: f64) {
+    let n = psi.n;
+    let src = psi.clone();
+    let slab = n[0] * n[1];
+    psi.data
+        .par_chunks_mut(slab)
+        .enumerate()
+        .for_each(|(k, out)| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let s = [i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5];
+                    let u = vel.sample_cells(s);
+                    let mut g = 0.0;
+                    for a in 0..3 {
+                        if n[a] == 1 {
+                            continue;
+                        }
+                        let mut sp = s;
+                        let mut sm = s;
+                        sp[a] += 1.0;
+                        sm[a] -= 1.0;
+                        g += u[a] * (src.sample_cells(sp) - src.sample_cells(sm)) / (2.0 * h);
+                    }
+                    out[i + n[0] * j] = src.data[i + n[0] * (j + n[1] * k)] - dt * g;
+                }
+            }
+        });
+}

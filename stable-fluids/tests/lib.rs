@@ -1,0 +1,2 @@
+//! Verification suite of `waterfall-stable-fluids`: one module per area.
+mod suite;
