@@ -5,6 +5,7 @@ mod bad_input;
 mod drag_laws;
 mod errata;
 mod integrators;
+mod precision;
 mod properties;
 mod validation;
 
