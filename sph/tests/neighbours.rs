@@ -232,3 +232,24 @@ fn locality_permutation_is_a_permutation_in_cell_order() {
     }
     assert!(permute(&[0, 5], &[1.0, 2.0]).is_err());
 }
+
+/// Dense clusters: 100 copies of one point and 300 points within 0.3 h put
+/// more than one block (32) of candidates in a row of cells.
+#[test]
+fn dense_clusters_are_exact() {
+    let mut pts = vec![SVector::<f64, 3>::new(0.1, 0.2, 0.3); 100];
+    for k in 0..300 {
+        let t = k as f64 * 0.618_033_988_75;
+        pts.push(SVector::<f64, 3>::new(
+            0.1 + 0.3 * (t.fract() - 0.5),
+            0.2 + 0.3 * ((t * 1.3).fract() - 0.5),
+            0.3 + 0.3 * ((t * 1.7).fract() - 0.5),
+        ));
+    }
+    for k in 0..200 {
+        pts.push(SVector::<f64, 3>::new(k as f64 * 0.05, 0.2, 0.3));
+    }
+    assert_all_agree::<f64, 3>(&pts, &pts[95..105], 1.0);
+    let p32: Vec<SVector<f32, 3>> = pts.iter().map(|p| p.cast::<f32>()).collect();
+    assert_all_agree::<f32, 3>(&p32, &p32[..3], 1.0);
+}

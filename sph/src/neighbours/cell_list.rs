@@ -17,10 +17,10 @@ pub enum CellOrder {
     Morton,
 }
 
-/// Cells per support radius: cells of edge h/2, so that a query scans a
-/// 5^D block of small cells pruned to the rows and runs that can reach the
-/// sphere of radius h (about 3× the neighbours instead of 6.4× with cells of
-/// edge h in 3D).
+/// Cells per support radius: cells of edge h, so a query scans at most
+/// 3^(D−1) rows of 3 cells (4 with the rounding margin). Smaller cells (edge
+/// h/2, 5^D pruned to the sphere) were measured slower: the per-row overhead
+/// outweighs the fewer candidates. The query loop relies on this being ≤ 1.
 const CELLS_PER_H: f64 = 1.0;
 
 /// A uniform grid over the bounding box of the points.
@@ -278,18 +278,28 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
             }) else {
                 return;
             };
+            // The x range (cells) is the same for every row; rows whose
+            // distance from the query exceeds h are skipped.
+            let Some((x0, x1)) = grid.range(0, a[0], full) else {
+                return;
+            };
+            // At most 4 rows per axis: the radius is ≤ 1 cell (cells are never
+            // smaller than h), plus the rounding margin.
+            debug_assert!(y1 - y0 < 8);
+            let mut gy2 = [0.0f64; 8];
+            if D >= 2 {
+                for (y, g) in (y0..=y1).zip(gy2.iter_mut()) {
+                    let v = grid.gap(a[1], y);
+                    *g = v * v;
+                }
+            }
             for z in z0..=z1 {
                 let gz = if D >= 3 { grid.gap(a[2], z) } else { 0.0 };
-                for y in y0..=y1 {
-                    let gy = if D >= 2 { grid.gap(a[1], y) } else { 0.0 };
-                    let rest = r2 - gy * gy - gz * gz;
-                    if rest <= 0.0 {
+                let gz2 = gz * gz;
+                for (y, &g2) in (y0..=y1).zip(gy2.iter()) {
+                    if g2 + gz2 >= r2 {
                         continue;
                     }
-                    // Only the cells of this row that the sphere reaches.
-                    let Some((x0, x1)) = grid.range(0, a[0], rest.sqrt()) else {
-                        continue;
-                    };
                     let base = (z * ny + y) * nx;
                     let s = starts[base + x0] as usize;
                     let e = starts[base + x1 + 1] as usize;
@@ -322,8 +332,6 @@ fn scan_run<T: Real, const D: usize>(
     buf: &mut Vec<u32>,
 ) {
     let n = idx.len();
-    let mut len = buf.len();
-    buf.resize(len + n, 0);
     let mut off = 0;
     while off < n {
         let m = (n - off).min(BLOCK);
@@ -336,15 +344,16 @@ fn scan_run<T: Real, const D: usize>(
                 *acc += d * d;
             }
         }
-        let ids = &idx[off..off + m];
-        let dst = &mut buf[..];
-        for (&dd, &j) in d2[..m].iter().zip(ids) {
-            dst[len] = j;
-            len += (dd < h2) as usize;
+        // Branch-free compaction of the hits into a stack buffer.
+        let mut hits = [0u32; BLOCK];
+        let mut cnt = 0;
+        for (&dd, &j) in d2[..m].iter().zip(&idx[off..off + m]) {
+            hits[cnt & (BLOCK - 1)] = j;
+            cnt += (dd < h2) as usize;
         }
+        buf.extend_from_slice(&hits[..cnt]);
         off += m;
     }
-    buf.truncate(len);
 }
 
 /// Spreads the low bits of `v` so that `D` keys interleave (Morton order).
