@@ -591,6 +591,13 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     /// On [`SolverError::Unstable`] the step is discarded and the solver keeps its last good
     /// state (a smaller or adaptive step may follow).
     pub fn step(&mut self, size: StepSize<T>) -> Result<StepReport<T, D>, SolverError> {
+        // One hand-over to the rayon pool per step: the parallel loops inside then run on a
+        // worker thread and split without further cross-thread wake-ups (these cost more than
+        // the work itself for a few thousand particles).
+        rayon::scope(|_| self.step_inner(size))
+    }
+
+    fn step_inner(&mut self, size: StepSize<T>) -> Result<StepReport<T, D>, SolverError> {
         let limits = self.limits();
         let allowed = limits.allowed();
         let dt = match size {
