@@ -111,11 +111,16 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     assert!(err.contains("unfinished"), "{err}");
     let (_, end) = run::stage_a(&scene, &cut, &quiet()).unwrap();
     assert_eq!(end, Ending::Finished);
-    assert_eq!(
-        std::fs::read(cut.record()).unwrap(),
-        std::fs::read(whole.record()).unwrap(),
-        "the resumed record is byte-for-byte the uninterrupted one"
+    // The same records (the chunk framing differs: a checkpoint closes a chunk early).
+    let (rc, rw) = (
+        Record::read(&cut.record()).unwrap(),
+        Record::read(&whole.record()).unwrap(),
     );
+    assert!(
+        rc == rw,
+        "the resumed record holds the uninterrupted one's records"
+    );
+    assert!(rw.events.len() > 1000);
     // Interrupted stage B, twice.
     let mut stop = quiet();
     stop.stop_after_steps = Some(23);
@@ -127,13 +132,16 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     assert_eq!(end, Ending::Finished);
     assert!(bc.resumed);
     assert_eq!(bc.final_ledger, bw.final_ledger);
-    assert_eq!(
-        std::fs::read(cut.ledger()).unwrap(),
-        std::fs::read(whole.ledger()).unwrap()
+    assert!(
+        std::fs::read(cut.ledger()).unwrap() == std::fs::read(whole.ledger()).unwrap(),
+        "ledger.csv of the resumed run is the uninterrupted one's"
     );
-    let last = format!("vtk/spray_{:06}.vtu", bw.frames - 1);
-    assert_eq!(
-        std::fs::read(cut.root.join(&last)).unwrap(),
-        std::fs::read(whole.root.join(&last)).unwrap()
-    );
+    for k in [0, bw.frames / 2, bw.frames - 1] {
+        let f = format!("vtk/spray_{k:06}.vtu");
+        assert!(
+            std::fs::read(cut.root.join(&f)).unwrap()
+                == std::fs::read(whole.root.join(&f)).unwrap(),
+            "{f} differs"
+        );
+    }
 }
