@@ -1,13 +1,19 @@
 //! Rendering tests: cloud pixels, depth test, Beer–Lambert absorption, camera validation.
 
 use waterfall_cli::render::raster::march_transmittance;
+use waterfall_cli::render::reader::{Run, Vtk};
 use waterfall_cli::render::{
     Camera, DensityGrid, Environment, Frame, Hit, Material, ParticleClass, RenderSettings,
     SceneBox, camera_from_toml, compose, render,
 };
 
+/// The tests use a Y-up world (the renderer takes any up vector).
+const Y_UP: [f64; 3] = [0.0, 1.0, 0.0];
+
 fn basin_env() -> Environment {
     Environment {
+        up: Y_UP,
+        sun: [0.37, 0.86, 0.35],
         ground_height: Some(-0.5),
         boxes: vec![SceneBox {
             min: [-20.0, -2.0, -20.0],
@@ -25,7 +31,7 @@ fn eye_level_camera() -> Camera {
         width: 161,
         height: 121,
         fov_deg: 60.0,
-        ..Camera::default()
+        up: Y_UP,
     }
 }
 
@@ -134,6 +140,7 @@ fn nearer_particle_wins_whatever_the_draw_order() {
         look_at: [0.0, 0.0, 0.0],
         width: 41,
         height: 41,
+        up: Y_UP,
         ..Camera::default()
     };
     let env = Environment {
@@ -182,6 +189,7 @@ fn cloud_opacity_follows_beer_lambert_for_a_uniform_column() {
         look_at: [0.0, 0.0, 0.0],
         width: 31,
         height: 31,
+        up: Y_UP,
         ..Camera::default()
     };
     let env = Environment {
@@ -255,6 +263,7 @@ fn opaque_particle_in_front_hides_the_cloud_and_one_behind_is_dimmed() {
         look_at: [0.0, 0.0, 0.0],
         width: 41,
         height: 41,
+        up: Y_UP,
         ..Camera::default()
     };
     let env = Environment {
@@ -296,13 +305,13 @@ fn camera_table_parses_and_bad_values_are_refused() {
     .unwrap();
     assert_eq!(cam.position, [1.0, 2.0, 3.0]);
     assert_eq!((cam.width, cam.height), (320, 200));
-    assert_eq!(cam.up, [0.0, 1.0, 0.0]);
+    assert_eq!(cam.up, [0.0, 0.0, 1.0]);
     let err =
         camera_from_toml("[camera]\nposition = [0.0,0.0,1.0]\nlook_at = [0.0,0.0,0.0]\nzoom = 2\n")
             .unwrap_err();
     assert!(err.contains("zoom"), "{err}");
     let bad = Camera {
-        look_at: [0.0, 0.0, 10.0],
+        look_at: [0.0, -10.0, 0.0],
         ..Camera::default()
     };
     let e = bad.frame().unwrap_err().to_string();
@@ -318,7 +327,7 @@ fn camera_table_parses_and_bad_values_are_refused() {
             .contains("camera.fov_deg")
     );
     let bad = Camera {
-        up: [0.0, 0.0, 1.0],
+        up: [0.0, 1.0, 0.0],
         ..Camera::default()
     };
     assert!(bad.frame().unwrap_err().to_string().contains("camera.up"));
@@ -356,5 +365,130 @@ fn side_by_side_and_gif_write_readable_files() {
     compose::write_gif(&gif, &[img.clone(), img], 32, 100).unwrap();
     let decoded = image::open(&gif).unwrap();
     assert_eq!(decoded.width(), 32);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Appends one raw block (u64 little-endian length, then the bytes) and returns its offset.
+fn block(data: &mut Vec<u8>, bytes: &[u8]) -> usize {
+    let off = data.len();
+    data.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+    data.extend_from_slice(bytes);
+    off
+}
+
+fn vtu(points: &[[f64; 3]], class: &[f32]) -> Vec<u8> {
+    let mut data = Vec::new();
+    let c: Vec<u8> = class.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let oc = block(&mut data, &c);
+    let p: Vec<u8> = points
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let op = block(&mut data, &p);
+    let mut out = format!(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n<PointData>\n<DataArray type=\"Float32\" Name=\"class\" NumberOfComponents=\"1\" format=\"appended\" offset=\"{oc}\"/>\n</PointData>\n<Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{op}\"/>\n</Points>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_",
+        n = points.len()
+    )
+    .into_bytes();
+    out.extend_from_slice(&data);
+    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    out
+}
+
+fn vti(dims: [usize; 3], origin: [f64; 3], h: f64, values: &[f32]) -> Vec<u8> {
+    let mut data = Vec::new();
+    let v: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let ov = block(&mut data, &v);
+    let ext = format!("0 {} 0 {} 0 {}", dims[0], dims[1], dims[2]);
+    let mut out = format!(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<ImageData WholeExtent=\"{ext}\" Origin=\"{} {} {}\" Spacing=\"{h} {h} {h}\">\n<Piece Extent=\"{ext}\">\n<CellData>\n<DataArray type=\"Float32\" Name=\"vapour_density\" NumberOfComponents=\"1\" format=\"appended\" offset=\"{ov}\"/>\n</CellData>\n</Piece>\n</ImageData>\n<AppendedData encoding=\"raw\">\n_",
+        origin[0], origin[1], origin[2]
+    )
+    .into_bytes();
+    out.extend_from_slice(&data);
+    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    out
+}
+
+#[test]
+fn run_folder_is_read_and_rendered_and_bad_files_are_refused() {
+    let dir = std::env::temp_dir().join(format!("waterfall-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("vtk")).unwrap();
+    std::fs::write(
+        dir.join("scene.toml"),
+        "name = \"tiny\"\n[stream]\nfall_height = 10.0\nlip_width = 1.0\nparticle_spacing = 0.2\n[basin]\nsurface_height = 0.0\n[run]\nframe_interval = 0.5\n[spray]\nmethod = \"basin-impacts\"\n",
+    )
+    .unwrap();
+    // A falling sheet (Z up) and a cloud above the basin.
+    let pts: Vec<[f64; 3]> = (0..200)
+        .map(|k| [0.1 * (k % 10) as f64 - 0.5, 0.5, 0.05 * k as f64])
+        .collect();
+    let class: Vec<f32> = (0..200).map(|k| (k % 3) as f32).collect();
+    std::fs::write(dir.join("vtk/stream_000003.vtu"), vtu(&pts, &class)).unwrap();
+    let dims = [8, 8, 8];
+    let vals: Vec<f32> = (0..512).map(|k| 1e-3 * (k % 7) as f32).collect();
+    std::fs::write(
+        dir.join("vtk/cloud_000003.vti"),
+        vti(dims, [-4.0, 0.0, 1.0], 1.0, &vals),
+    )
+    .unwrap();
+    let run = Run::open(&dir).unwrap();
+    assert_eq!(run.frames.len(), 1);
+    assert_eq!(run.frames[0].number, 3);
+    assert!(run.label.contains("proposed"));
+    let f = run.load_frame(0).unwrap();
+    assert_eq!(f.particles.len(), 200);
+    assert_eq!(f.particles.positions[7], pts[7]);
+    assert_eq!(f.particles.classes[2], ParticleClass::Isolated);
+    assert!((f.time - 1.5).abs() < 1e-12);
+    let g = f.cloud.as_ref().unwrap();
+    assert_eq!(g.dims, dims);
+    assert_eq!(g.values[13], vals[13]);
+    let mut cam = run.camera.clone();
+    cam.width = 96;
+    cam.height = 54;
+    let img = render(&cam, &run.environment, &f, &RenderSettings::default()).unwrap();
+    assert!(img.hit.iter().any(|h| matches!(h, Hit::Particle(_))));
+    assert!(img.cloud_alpha.iter().any(|&a| a > 0.01));
+
+    // `waterfall render` writes the PNG frame.
+    waterfall_cli::render::run(&waterfall_cli::render::RenderArgs {
+        run_dir: dir.clone(),
+        out: None,
+        camera: None,
+        width: Some(64),
+        height: Some(36),
+        white: false,
+        every: 1,
+        supersample: 1,
+        gif: true,
+        extinction: None,
+        compare: Some(dir.clone()),
+    })
+    .unwrap();
+    assert!(image::open(dir.join("png/frame_000003.png")).is_ok());
+    assert!(image::open(dir.join("png/compare_000003.png")).is_ok());
+    assert!(dir.join("png/preview.gif").exists());
+
+    // A truncated file is refused with an error naming it.
+    let mut bytes = vtu(&pts, &class);
+    bytes.truncate(bytes.len() - 200);
+    let p = dir.join("vtk/stream_000003.vtu");
+    std::fs::write(&p, &bytes).unwrap();
+    let e = Run::open(&dir)
+        .unwrap()
+        .load_frame(0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("stream_000003.vtu") && e.contains("truncated"),
+        "{e}"
+    );
+    let e = Vtk::parse(&p, b"not a vtk file".to_vec())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("AppendedData"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

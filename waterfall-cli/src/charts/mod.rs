@@ -1,6 +1,22 @@
-//! `waterfall charts`: accuracy-against-cost, stability and validation charts (work in progress).
+//! `waterfall charts`: accuracy against cost, stability maps, validation and scaling charts,
+//! computed by calling the physics crates' public APIs at several resolutions and step sizes.
+//!
+//! Every number on a chart is measured when the command runs, except the peers' figures drawn
+//! as labelled reference points on the scaling charts (SPlisHSPlasH, salva, a C port of Stam's
+//! solver, fluid-engine-dev, as measured on this machine and quoted in the project's issues).
+//! Wall times are from whatever machine runs the command.
+//!
+//! `waterfall charts --quick` runs a small configuration of every chart (used by a test so
+//! the charts cannot silently rot); the full run writes `docs/charts/*.png` and
+//! `docs/charts/summary.txt` (the key numbers as text).
 
+pub mod data;
+pub mod droplet;
 pub mod font;
+pub mod plot;
+pub mod sph;
+
+use std::path::{Path, PathBuf};
 
 /// Arguments of `waterfall charts`.
 #[derive(Debug, Clone, clap::Args)]
@@ -8,12 +24,69 @@ pub struct ChartsArgs {
     /// Folder the charts are written into.
     #[arg(long, default_value = "docs/charts")]
     pub out: std::path::PathBuf,
+    /// A small configuration (coarse resolutions, few steps) that runs in seconds.
+    #[arg(long)]
+    pub quick: bool,
+    /// Only the charts whose file name contains this text.
+    #[arg(long)]
+    pub only: Option<String>,
 }
 
-/// Writes the charts. Not implemented yet: returns an error saying so.
+/// The size of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Config {
+    /// Small resolutions and few steps.
+    pub quick: bool,
+}
+
+/// What a chart group produced.
+#[derive(Debug, Clone, Default)]
+pub struct Outcome {
+    /// The PNG files written.
+    pub files: Vec<PathBuf>,
+    /// Key numbers, one line each (also written to `summary.txt`).
+    pub summary: Vec<String>,
+}
+
+type ChartFn = fn(&Config, &Path) -> Result<Outcome, String>;
+
+/// Every chart group: `(file stem, function)`.
+pub fn groups() -> Vec<(&'static str, ChartFn)> {
+    vec![
+        ("droplet_cost_accuracy", droplet::cost_accuracy as ChartFn),
+        ("droplet_stability", droplet::stability),
+        ("droplet_validation", droplet::validation),
+        ("sph_cost_accuracy", sph::cost_accuracy),
+        ("sph_neighbour_scaling", sph::neighbour_scaling),
+        ("sph_step_scaling", sph::step_scaling),
+        ("sph_stability", sph::stability),
+        ("sph_dam_break", sph::dam_break),
+    ]
+}
+
+/// Writes the charts into `args.out` and the key numbers into `args.out/summary.txt`.
 pub fn run(args: &ChartsArgs) -> Result<(), String> {
-    Err(format!(
-        "`waterfall charts` is not implemented yet (output {})",
-        args.out.display()
-    ))
+    let cfg = Config { quick: args.quick };
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let mut summary = Vec::new();
+    for (name, f) in groups() {
+        if let Some(o) = &args.only
+            && !name.contains(o.as_str())
+        {
+            continue;
+        }
+        let t = std::time::Instant::now();
+        let outcome = f(&cfg, &args.out).map_err(|e| format!("chart {name}: {e}"))?;
+        eprintln!(
+            "chart {name}: {} file(s) in {:.1} s",
+            outcome.files.len(),
+            t.elapsed().as_secs_f64()
+        );
+        summary.push(format!("## {name}"));
+        summary.extend(outcome.summary);
+    }
+    let path = args.out.join("summary.txt");
+    std::fs::write(&path, summary.join("\n") + "\n")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
 }

@@ -7,9 +7,9 @@ use super::vec3::{V3, cross, dot, norm, normalize, sub};
 ///
 /// ```toml
 /// [camera]
-/// position = [60.0, 40.0, 120.0]  # m, the eye
-/// look_at  = [0.0, 40.0, 0.0]     # m, the point at the image centre
-/// up       = [0.0, 1.0, 0.0]      # world direction that appears upward (default +y)
+/// position = [60.0, 120.0, 40.0]  # m, the eye
+/// look_at  = [0.0, 10.0, 40.0]     # m, the point at the image centre
+/// up       = [0.0, 0.0, 1.0]       # world direction that appears upward (default +z)
 /// fov_deg  = 50.0                 # vertical field of view, degrees (default 50)
 /// width    = 960                  # pixels (default 960)
 /// height   = 540                  # pixels (default 540)
@@ -24,7 +24,7 @@ pub struct Camera {
     /// Point the camera looks at (it lands in the image centre), m.
     pub look_at: [f64; 3],
     /// World direction that appears upward in the image (need not be unit length; must not be
-    /// parallel to the viewing direction).
+    /// parallel to the viewing direction). Default +z (the scenes are Z up).
     #[serde(default = "default_up")]
     pub up: [f64; 3],
     /// Vertical field of view, degrees, in (0, 179].
@@ -39,7 +39,7 @@ pub struct Camera {
 }
 
 fn default_up() -> [f64; 3] {
-    [0.0, 1.0, 0.0]
+    [0.0, 0.0, 1.0]
 }
 fn default_fov() -> f64 {
     50.0
@@ -54,7 +54,7 @@ fn default_height() -> u32 {
 impl Default for Camera {
     fn default() -> Self {
         Camera {
-            position: [0.0, 0.0, 10.0],
+            position: [0.0, -10.0, 0.0],
             look_at: [0.0, 0.0, 0.0],
             up: default_up(),
             fov_deg: default_fov(),
@@ -211,4 +211,3 @@ impl CameraFrame {
         depth / dot(ray, self.forward)
     }
 }
-

@@ -23,9 +23,10 @@
 //!
 //! ```
 //! use waterfall_cli::render::{Camera, Environment, Frame, ParticleClass, RenderSettings, render};
-//! let camera = Camera { position: [0.0, 1.0, 10.0], look_at: [0.0, 1.0, 0.0], width: 64, height: 48, ..Camera::default() };
+//! // Z up: the camera stands 10 m in front of a particle 1 m above the ground.
+//! let camera = Camera { position: [0.0, -10.0, 1.0], look_at: [0.0, 0.0, 1.0], width: 64, height: 48, ..Camera::default() };
 //! let mut frame = Frame::default();
-//! frame.particles.push([0.0, 1.0, 0.0], ParticleClass::Main, 0.5);
+//! frame.particles.push([0.0, 0.0, 1.0], ParticleClass::Main, 0.5);
 //! let img = render(&camera, &Environment::default(), &frame, &RenderSettings::default()).unwrap();
 //! // The particle sits in the image centre and no pixel shows cloud.
 //! let centre = img.index(32, 24);

@@ -1,20 +1,95 @@
-//! Readers for the outputs of a finished run (`out/<scene>/`).
+//! Readers for the outputs of a finished run (`out/<scene>/`, written by `waterfall run`):
+//!
+//! ```text
+//! scene.toml             resolved scene (its optional [camera] table, the geometry)
+//! vtk/stream_NNNNNN.vtu  stream particles: Points (Float64 ×3), "class" (0 main, 1 free surface, 2 isolated)
+//! vtk/spray_NNNNNN.vtu   spray drops: Points, "diameter" (m)
+//! vtk/cloud_NNNNNN.vti   cloud grid: cell array "vapour_density" (kg/m³), x fastest
+//! ```
+//!
+//! The VTK files are VTK XML with raw appended data and UInt64 block headers (each block is
+//! its byte length as a little-endian u64, then the bytes); only that layout is read, and
+//! anything else is refused with an error naming the file.
+//!
+//! World axes (the scene's): x along the lip, y away from the cliff, **z up**; the basin's
+//! water surface is `z = basin.surface_height`, the lip centre at
+//! `(0, 0, surface_height + stream.fall_height)` and the cliff face the plane `y = 0`.
 
 use std::path::{Path, PathBuf};
 
 use super::RenderError;
 use super::camera::Camera;
-use super::scene::{Environment, Frame};
+use super::scene::{DensityGrid, Environment, Frame, Material, ParticleClass, Particles, SceneBox};
+use super::vec3::normalize;
 
-/// One frame of a run on disk.
+/// One frame of a run on disk (any of its files may be missing).
 #[derive(Debug, Clone)]
 pub struct FrameRef {
-    /// Frame number (as in `frame_000042`).
+    /// Frame number (as in `stream_000042`).
     pub number: usize,
-    /// Particle file of the frame.
-    pub particles: PathBuf,
-    /// Cloud grid file of the frame, if any.
+    /// Stream particle file.
+    pub stream: Option<PathBuf>,
+    /// Spray drop file.
+    pub spray: Option<PathBuf>,
+    /// Cloud grid file.
     pub cloud: Option<PathBuf>,
+}
+
+/// The geometry the renderer needs from a scene, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// Height of the basin water surface, m.
+    pub surface_height: f64,
+    /// Fall height from the lip to the basin surface, m.
+    pub fall_height: f64,
+    /// Lip width, m.
+    pub lip_width: f64,
+    /// Stream particle spacing, m.
+    pub particle_spacing: f64,
+    /// Seconds between frames.
+    pub frame_interval: f64,
+}
+
+impl Geometry {
+    /// The environment: a basin water box around the plunge zone, the cliff behind the lip
+    /// (the half-space y < 0 up to the lip), a ground plane at the basin surface, Z up.
+    pub fn environment(&self) -> Environment {
+        let zb = self.surface_height;
+        let h = self.fall_height;
+        let half = (0.8 * h).max(4.0 * self.lip_width);
+        Environment {
+            up: [0.0, 0.0, 1.0],
+            ground_height: Some(zb - 1e-3 * h),
+            boxes: vec![
+                SceneBox {
+                    min: [-half, 0.0, zb - 0.1 * h],
+                    max: [half, 1.2 * half, zb],
+                    material: Material::Water,
+                },
+                SceneBox {
+                    min: [-4.0 * half, -2.0 * h, zb - 0.1 * h],
+                    max: [4.0 * half, 0.0, zb + h],
+                    material: Material::Rock,
+                },
+            ],
+            sun: normalize([0.5, 0.8, 1.0]),
+            ..Environment::default()
+        }
+    }
+
+    /// A camera that frames the whole fall from the side and front, Z up.
+    pub fn default_camera(&self) -> Camera {
+        let zb = self.surface_height;
+        let h = self.fall_height;
+        Camera {
+            position: [0.9 * h, 1.5 * h, zb + 0.35 * h],
+            look_at: [0.0, 0.12 * h, zb + 0.42 * h],
+            up: [0.0, 0.0, 1.0],
+            fov_deg: 50.0,
+            width: 960,
+            height: 540,
+        }
+    }
 }
 
 /// A finished run: its camera, environment and frames.
@@ -24,28 +99,301 @@ pub struct Run {
     pub dir: PathBuf,
     /// A short label (the scene name and the spray method).
     pub label: String,
-    /// Camera from the resolved scene.
+    /// Camera: the scene's `[camera]` table, else [`Geometry::default_camera`].
     pub camera: Camera,
-    /// Environment built from the resolved scene.
+    /// Geometry from the resolved scene.
+    pub geometry: Geometry,
+    /// Environment built from the geometry.
     pub environment: Environment,
-    /// Frames in order.
+    /// Frames in order of their number.
     pub frames: Vec<FrameRef>,
 }
 
+fn io_err(path: &Path, e: impl ToString) -> RenderError {
+    RenderError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+fn fmt_err(path: &Path, message: impl Into<String>) -> RenderError {
+    RenderError::Format {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn get_f64(t: &toml::Table, table: &str, key: &str, path: &Path) -> Result<f64, RenderError> {
+    t.get(table)
+        .and_then(|v| v.get(key))
+        .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+        .ok_or_else(|| fmt_err(path, format!("missing number {table}.{key}")))
+}
+
 impl Run {
-    /// Opens a run folder.
+    /// Opens a run folder: reads `scene.toml` and lists the frames under `vtk/`.
     pub fn open(dir: &Path) -> Result<Run, RenderError> {
-        Err(RenderError::Format {
-            path: dir.to_path_buf(),
-            message: "the run output format is not readable yet".into(),
+        let scene_path = dir.join("scene.toml");
+        let text = std::fs::read_to_string(&scene_path).map_err(|e| io_err(&scene_path, e))?;
+        let t: toml::Table =
+            toml::from_str(&text).map_err(|e| fmt_err(&scene_path, e.to_string()))?;
+        let geometry = Geometry {
+            surface_height: get_f64(&t, "basin", "surface_height", &scene_path)?,
+            fall_height: get_f64(&t, "stream", "fall_height", &scene_path)?,
+            lip_width: get_f64(&t, "stream", "lip_width", &scene_path)?,
+            particle_spacing: get_f64(&t, "stream", "particle_spacing", &scene_path)?,
+            frame_interval: get_f64(&t, "run", "frame_interval", &scene_path).unwrap_or(0.0),
+        };
+        let camera = match t.get("camera") {
+            Some(c) => c
+                .clone()
+                .try_into::<Camera>()
+                .map_err(|e| fmt_err(&scene_path, format!("[camera]: {e}")))?,
+            None => geometry.default_camera(),
+        };
+        let name = t
+            .get("name")
+            .and_then(|v| v.as_str())
+            .unwrap_or("run")
+            .to_string();
+        let method = t
+            .get("spray")
+            .and_then(|v| v.get("method"))
+            .and_then(|v| v.as_str())
+            .map(|m| match m {
+                "basin-impacts" => "proposed (spray from basin impacts)",
+                "isolated-particles" => "previous (spray from isolated particles)",
+                other => other,
+            })
+            .unwrap_or("");
+        let label = if method.is_empty() {
+            name
+        } else {
+            format!("{name}: {method}")
+        };
+        let frames = list_frames(&dir.join("vtk"))?;
+        Ok(Run {
+            dir: dir.to_path_buf(),
+            label,
+            camera,
+            environment: geometry.environment(),
+            geometry,
+            frames,
         })
     }
 
-    /// Loads frame `i` of [`Run::frames`].
+    /// Loads frame `i` of [`Run::frames`]: stream particles drawn at 0.6 Δx, spray drops at
+    /// 0.3 Δx (far larger than their true size, so that they are visible), and the cloud.
     pub fn load_frame(&self, i: usize) -> Result<Frame, RenderError> {
-        Err(RenderError::Format {
-            path: self.frames[i].particles.clone(),
-            message: "the run output format is not readable yet".into(),
+        let f = self.frames.get(i).ok_or_else(|| RenderError::Invalid {
+            field: "frame index",
+            value: i.to_string(),
+            allowed: format!("0..{}", self.frames.len()),
+        })?;
+        let dx = self.geometry.particle_spacing;
+        let mut particles = Particles::default();
+        if let Some(p) = &f.stream {
+            let v = Vtk::read(p)?;
+            let pts = v.points()?;
+            let class = v.array("class").ok();
+            for (k, x) in pts.iter().enumerate() {
+                let c = class
+                    .as_ref()
+                    .and_then(|c| c.get(k))
+                    .and_then(|&c| ParticleClass::from_code(c.round() as u8))
+                    .unwrap_or(ParticleClass::Main);
+                particles.push(*x, c, 0.6 * dx);
+            }
+        }
+        if let Some(p) = &f.spray {
+            let v = Vtk::read(p)?;
+            for x in v.points()? {
+                particles.push(x, ParticleClass::Spray, 0.3 * dx);
+            }
+        }
+        let cloud = match &f.cloud {
+            Some(p) => Some(Vtk::read(p)?.grid("vapour_density")?),
+            None => None,
+        };
+        Ok(Frame {
+            particles,
+            cloud,
+            time: f.number as f64 * self.geometry.frame_interval,
         })
+    }
+}
+
+fn list_frames(vtk: &Path) -> Result<Vec<FrameRef>, RenderError> {
+    let rd = std::fs::read_dir(vtk).map_err(|e| io_err(vtk, e))?;
+    let mut frames: std::collections::BTreeMap<usize, FrameRef> = Default::default();
+    for e in rd {
+        let e = e.map_err(|e| io_err(vtk, e))?;
+        let name = e.file_name().to_string_lossy().to_string();
+        let Some((kind, rest)) = name.split_once('_') else {
+            continue;
+        };
+        let Some((num, ext)) = rest.split_once('.') else {
+            continue;
+        };
+        let Ok(n) = num.parse::<usize>() else {
+            continue;
+        };
+        let entry = frames.entry(n).or_insert(FrameRef {
+            number: n,
+            stream: None,
+            spray: None,
+            cloud: None,
+        });
+        match (kind, ext) {
+            ("stream", "vtu") => entry.stream = Some(e.path()),
+            ("spray", "vtu") => entry.spray = Some(e.path()),
+            ("cloud", "vti") => entry.cloud = Some(e.path()),
+            _ => {}
+        }
+    }
+    frames.retain(|_, f| f.stream.is_some() || f.spray.is_some() || f.cloud.is_some());
+    if frames.is_empty() {
+        return Err(fmt_err(
+            vtk,
+            "no stream_NNNNNN.vtu, spray_NNNNNN.vtu or cloud_NNNNNN.vti frames",
+        ));
+    }
+    Ok(frames.into_values().collect())
+}
+
+/// A VTK XML file with raw appended data (the subset `waterfall run` writes).
+#[derive(Debug, Clone)]
+pub struct Vtk {
+    path: PathBuf,
+    header: String,
+    data: Vec<u8>,
+}
+
+fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!("{name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let len = tag[start..].find('"')?;
+    Some(&tag[start..start + len])
+}
+
+impl Vtk {
+    /// Reads a file.
+    pub fn read(path: &Path) -> Result<Vtk, RenderError> {
+        let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+        Vtk::parse(path, bytes)
+    }
+
+    /// Parses the bytes of a file (`path` names it in errors).
+    pub fn parse(path: &Path, bytes: Vec<u8>) -> Result<Vtk, RenderError> {
+        let marker = b"<AppendedData encoding=\"raw\">";
+        let pos = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .ok_or_else(|| fmt_err(path, "no raw <AppendedData> section"))?;
+        let header = String::from_utf8_lossy(&bytes[..pos]).to_string();
+        if !header.contains("header_type=\"UInt64\"") {
+            return Err(fmt_err(path, "only header_type=\"UInt64\" is read"));
+        }
+        let us = bytes[pos..]
+            .iter()
+            .position(|&b| b == b'_')
+            .ok_or_else(|| fmt_err(path, "no '_' starting the appended data"))?;
+        let data = bytes[pos + us + 1..].to_vec();
+        Ok(Vtk {
+            path: path.to_path_buf(),
+            header,
+            data,
+        })
+    }
+
+    fn data_array(&self, name: &str) -> Result<(String, usize, &[u8]), RenderError> {
+        for tag in self.header.split("<DataArray").skip(1) {
+            let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
+            if attr(tag, "Name") != Some(name) {
+                continue;
+            }
+            let ty = attr(tag, "type").unwrap_or("").to_string();
+            let comps: usize = attr(tag, "NumberOfComponents")
+                .and_then(|c| c.parse().ok())
+                .unwrap_or(1);
+            let off: usize = attr(tag, "offset")
+                .and_then(|c| c.parse().ok())
+                .ok_or_else(|| fmt_err(&self.path, format!("array {name} has no offset")))?;
+            let trunc = || fmt_err(&self.path, format!("array {name}: truncated appended data"));
+            let head = self.data.get(off..off + 8).ok_or_else(trunc)?;
+            let len = u64::from_le_bytes(head.try_into().expect("8 bytes")) as usize;
+            let block = self.data.get(off + 8..off + 8 + len).ok_or_else(trunc)?;
+            return Ok((ty, comps, block));
+        }
+        Err(fmt_err(&self.path, format!("no array named {name}")))
+    }
+
+    /// A Float32 or Float64 array as `f64` values (components interleaved).
+    pub fn array(&self, name: &str) -> Result<Vec<f64>, RenderError> {
+        let (ty, _, b) = self.data_array(name)?;
+        match ty.as_str() {
+            "Float32" => Ok(b
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")) as f64)
+                .collect()),
+            "Float64" => Ok(b
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect()),
+            other => Err(fmt_err(
+                &self.path,
+                format!("array {name} has type {other}, expected Float32 or Float64"),
+            )),
+        }
+    }
+
+    /// The `Points` of an unstructured grid, m.
+    pub fn points(&self) -> Result<Vec<[f64; 3]>, RenderError> {
+        let v = self.array("Points")?;
+        if v.len() % 3 != 0 {
+            return Err(fmt_err(&self.path, "Points length is not a multiple of 3"));
+        }
+        Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    }
+
+    /// The cell array `name` of an image (regular grid) file as a density grid.
+    pub fn grid(&self, name: &str) -> Result<DensityGrid, RenderError> {
+        let tag = self
+            .header
+            .split("<ImageData")
+            .nth(1)
+            .ok_or_else(|| fmt_err(&self.path, "not an ImageData file"))?;
+        let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
+        let nums = |key: &str| -> Result<Vec<f64>, RenderError> {
+            attr(tag, key)
+                .ok_or_else(|| fmt_err(&self.path, format!("ImageData has no {key}")))?
+                .split_whitespace()
+                .map(|s| {
+                    s.parse::<f64>()
+                        .map_err(|_| fmt_err(&self.path, format!("bad number in {key}")))
+                })
+                .collect()
+        };
+        let ext = nums("WholeExtent")?;
+        let origin = nums("Origin")?;
+        let spacing = nums("Spacing")?;
+        if ext.len() != 6 || origin.len() != 3 || spacing.is_empty() {
+            return Err(fmt_err(&self.path, "malformed ImageData attributes"));
+        }
+        let dims = [
+            (ext[1] - ext[0]) as usize,
+            (ext[3] - ext[2]) as usize,
+            (ext[5] - ext[4]) as usize,
+        ];
+        let values: Vec<f32> = self.array(name)?.into_iter().map(|v| v as f32).collect();
+        let g = DensityGrid {
+            origin: [origin[0], origin[1], origin[2]],
+            cell_size: spacing[0],
+            dims,
+            values,
+        };
+        g.validate()
+            .map_err(|e| fmt_err(&self.path, e.to_string()))?;
+        Ok(g)
     }
 }

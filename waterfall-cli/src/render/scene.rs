@@ -291,7 +291,7 @@ pub struct SceneBox {
 /// The static surroundings: ground plane, boxes, sky, and the light.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Environment {
-    /// Unit world up direction (the ground plane is normal to it).
+    /// Unit world up direction (the ground plane is normal to it); default +z.
     pub up: V3,
     /// Height of the infinite ground plane along `up`, m (`None`: no ground).
     pub ground_height: Option<f64>,
@@ -308,12 +308,12 @@ pub struct Environment {
 impl Default for Environment {
     fn default() -> Self {
         Environment {
-            up: [0.0, 1.0, 0.0],
+            up: [0.0, 0.0, 1.0],
             ground_height: Some(0.0),
             boxes: Vec::new(),
             sky_horizon: [0.80, 0.86, 0.92],
             sky_zenith: [0.30, 0.50, 0.80],
-            sun: super::vec3::normalize([0.4, 1.0, 0.6]),
+            sun: super::vec3::normalize([0.4, 0.6, 1.0]),
         }
     }
 }
