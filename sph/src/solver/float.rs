@@ -72,11 +72,12 @@ impl<T: SolverFloat> Kernels<T> {
     /// Magnitude factor f of the spiky gradient, `∇W_p(x) = −f x` (f ≥ 0, 1/m^(D+2)).
     #[inline(always)]
     pub fn spiky_factor(&self, r: T) -> T {
-        if r >= self.h || r <= T::zero() {
-            return T::zero();
+        if r < self.h && r > T::zero() {
+            let q = self.h - r;
+            self.spiky_grad * q * q / r
+        } else {
+            T::zero()
         }
-        let q = self.h - r;
-        self.spiky_grad * q * q / r
     }
 
     /// Viscosity-kernel Laplacian ∇²W_v(r), 1/m^(D+2).

@@ -402,6 +402,10 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let half = lit::<T>(0.5);
         let friction = self.params.wall_friction;
         let viscosity = self.params.viscosity;
+        let ach = match viscosity {
+            Viscosity::Artificial { alpha } => alpha * c * h,
+            Viscosity::Laplacian { .. } => T::zero(),
+        };
         let drag = self.params.air_drag;
         let drag_scope = self.params.drag_scope;
         let diameter = self.drag_diameter;
@@ -442,12 +446,11 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         // −m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij with ∇W_ij = −f x_ij.
                         let mut coef = m * (pi_r + prr[j]) * f;
                         match viscosity {
-                            Viscosity::Artificial { alpha } => {
+                            Viscosity::Artificial { .. } => {
                                 let vx = (vi - nv[j]).dot(&xij);
                                 if vx < T::zero() {
-                                    let mu = h * vx / (r2 + eps);
-                                    let pi_ij = -alpha * c * mu / (half * (rhoi + rhoj));
-                                    coef += m * pi_ij * f;
+                                    // Π_ij = −α c h u_ij·x_ij / ((r² + ε) ρ̄_ij), one division.
+                                    coef -= m * f * ach * vx / ((r2 + eps) * half * (rhoi + rhoj));
                                 }
                             }
                             Viscosity::Laplacian { kinematic } => {
@@ -466,11 +469,10 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         let mut coef = psi[b] * two * pi_r * f;
                         if friction {
                             match viscosity {
-                                Viscosity::Artificial { alpha } => {
+                                Viscosity::Artificial { .. } => {
                                     let vx = vi.dot(&xib);
                                     if vx < T::zero() {
-                                        let mu = h * vx / (r2 + eps);
-                                        coef += psi[b] * (-alpha * c * mu / rhoi) * f;
+                                        coef -= psi[b] * f * ach * vx / ((r2 + eps) * rhoi);
                                     }
                                 }
                                 Viscosity::Laplacian { kinematic } => {
