@@ -115,11 +115,14 @@ fn newton_implicit<T: Real, L: DragLaw<T> + ?Sized>(law: &L, r: T, h: T, sc: &Dr
         (s + ha * c * s - r, T::one() + ha * (c + c1))
     };
     // k is non-decreasing in s, so s0 = r / (1 + h k(r)) is a lower bound of the root and
-    // r an upper bound.
+    // r an upper bound. g is convex for the built-in laws, so Newton from s0 overshoots once
+    // and then converges monotonically.
     let mut lo = r / (T::one() + ha * law.cd_re(sc.beta * r, sc.we_per_re2).0);
     let mut hi = r;
     let mut s = lo;
     let tol = lit::<T>(4.0) * T::default_epsilon();
+    // After a Newton step of relative size δ the error is O(δ²): stop once δ² is below rounding.
+    let newton_tol = T::default_epsilon().sqrt();
     for _ in 0..60 {
         let (f, df) = g(s);
         if f == T::zero() {
@@ -131,10 +134,12 @@ fn newton_implicit<T: Real, L: DragLaw<T> + ?Sized>(law: &L, r: T, h: T, sc: &Dr
             hi = s;
         }
         let mut next = s - f / df;
-        if !(next > lo && next < hi) {
+        let newton = next > lo && next < hi;
+        if !newton {
             next = lo + (hi - lo) * lit(0.5);
         }
-        if (next - s).abs() <= tol * next || hi - lo <= tol * hi {
+        let step = (next - s).abs();
+        if (newton && step <= newton_tol * next) || step <= tol * next || hi - lo <= tol * hi {
             return next;
         }
         s = next;
