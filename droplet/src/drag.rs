@@ -241,7 +241,7 @@ impl<T: Real> DragLaw<T> for ConstantCr<T> {
 /// Stokes drag, C_d = 24/Re (C_d·Re = 24): linear in the slip speed, drag rate
 /// k = 18 μ_a / (ρ_p D²) = 1/τ with τ = ρ_p D² / (18 μ_a) the Stokes relaxation time.
 ///
-/// Valid for Re ≤ 0.3 (a water drop in air up to D ≈ 40 µm). Terminal speed in closed form:
+/// Valid for Re ≤ 0.3 (a water drop in air up to D ≈ 50 µm). Terminal speed in closed form:
 /// v_t = (ρ_p − ρ_a) g D² / (18 μ_a).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Stokes;
