@@ -119,6 +119,30 @@ impl<T: Real> Default for Liquid<T> {
 /// (hence `Sync`). Implementations: [`StillAir`], [`UniformWind`], any closure
 /// `Fn(&Vector3<T>) -> Vector3<T> + Sync` (velocity only), and [`AirFns`] (velocity and
 /// density closures). The coupling crate implements it for the spray-cloud grid.
+///
+/// ```
+/// use waterfall_droplet::{AirField, Drag, Integrator, Model, nalgebra::Vector3};
+///
+/// /// A layer of moist air above z = 0 with a wind that grows with height.
+/// struct Layer;
+///
+/// impl AirField<f64> for Layer {
+///     fn velocity(&self, x: &Vector3<f64>) -> Vector3<f64> {
+///         Vector3::new(0.5 * x.z.max(0.0), 0.0, 0.0)
+///     }
+///     fn density(&self, x: &Vector3<f64>) -> Option<f64> {
+///         Some(if x.z > 0.0 { 1.19 } else { 1.204 })
+///     }
+/// }
+///
+/// let model = Model::water_in_air(Drag::Morrison);
+/// let (mut x, mut v) = (Vector3::new(0.0, 0.0, 2.0), Vector3::zeros());
+/// for _ in 0..100 {
+///     Integrator::ExponentialMidpoint.step(&model, &Layer, &mut x, &mut v, 1e-4, 0.01)?;
+/// }
+/// assert!(v.x > 0.0 && v.z < 0.0); // carried by the wind while falling
+/// # Ok::<(), waterfall_droplet::DropletError>(())
+/// ```
 pub trait AirField<T: Real>: Sync {
     /// Air velocity u_a (m/s) at position `x` (m).
     fn velocity(&self, x: &Vector3<T>) -> Vector3<T>;
