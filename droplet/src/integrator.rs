@@ -9,7 +9,7 @@
 //! |---|---|---|---|
 //! | [`Integrator::ExplicitEuler`] | 1 | dt < 2τ | diverges (the baseline that fails) |
 //! | [`Integrator::ImplicitEuler`] | 1 | every dt (L-stable) | lands on terminal velocity, monotone, never overshoots |
-//! | [`Integrator::ExponentialMidpoint`] | 2 | every dt | exact for a frozen drag rate (Stokes drops at any dt); lands on terminal velocity |
+//! | [`Integrator::ExponentialMidpoint`] | 2 | every dt | exact for a frozen drag rate (Stokes drops at any dt); with a nonlinear law it overshoots v_t by at most ≈ 3τ/dt on the first step from rest, then lands on it |
 
 use nalgebra::Vector3;
 
