@@ -94,9 +94,13 @@ fn hydrostatic_column_keeps_pressure_and_positions() {
         "interior mean displacement {} dx",
         o.interior_mean_displacement
     );
-    // Next to the walls the particles creep further (reported in docs/sph-solver.md).
     assert!(
-        o.max_displacement < 4.0,
+        o.wall_mean_displacement < 0.5,
+        "mean displacement next to the walls {} dx",
+        o.wall_mean_displacement
+    );
+    assert!(
+        o.max_displacement < 1.5,
         "max displacement {} dx",
         o.max_displacement
     );

@@ -301,8 +301,9 @@ fn sinks_report_every_removed_particle() {
     }
 }
 
-/// Water sloshing in a closed box (released at 1.5 m/s) for 1 s does not leak through the
-/// boundary particles.
+/// Water sloshing in a closed box (released at 1.5 m/s) for 1 s does not leak: no particle
+/// passes the first layer of boundary particles (Δx/2 behind the wall faces); the largest
+/// overshoot of a face is reported (splashes touch the ceiling).
 #[test]
 fn sloshing_box_does_not_leak() {
     let dx = 0.01;
@@ -314,17 +315,22 @@ fn sloshing_box_does_not_leak() {
         .build()
         .unwrap();
     let n = s.len();
-    let mut worst = 0;
+    let layer = Vector2::repeat(0.5 * dx);
+    let (mut leaked, mut overshoot) = (0, 0.0f64);
     while s.time() < 1.0 {
         s.step(StepSize::Adaptive).unwrap();
-        worst = worst.max(s.count_outside(&lo, &hi));
+        leaked = leaked.max(s.count_outside(&(lo - layer), &(hi + layer)));
+        for x in s.positions() {
+            overshoot = overshoot.max((lo - x).max()).max((x - hi).max());
+        }
     }
     eprintln!(
-        "{} particles, {} steps, most outside the walls at once: {worst}",
-        n,
-        s.steps()
+        "{n} particles, {} steps: past the boundary particles {leaked}, largest overshoot of a wall face {:.3} dx",
+        s.steps(),
+        overshoot / dx
     );
-    assert_eq!(worst, 0);
+    assert_eq!(leaked, 0);
+    assert!(overshoot < 0.25 * dx);
     assert_eq!(s.left_domain(), 0);
     assert_eq!(s.len(), n);
 }

@@ -4,8 +4,10 @@
 //! A wall is sampled on the lattice of spacing Δx in `ceil(h/Δx)` layers behind its face, so a
 //! fluid particle touching the wall sees a full kernel support. Each boundary particle k gets
 //! the volume weight `ψ_k = ρ0 / Σ_l W_d(x_k − x_l)` (sum over boundary particles, itself
-//! included): it contributes `ψ_k W_d(x_ik)` to the density of fluid particle i and the pressure
-//! acceleration `2 ψ_k (p_i / ρ_i²) ∇W_p(x_ik)` (pressure mirroring, p_k = p_i, ρ_k = ρ_i).
+//! included), capped at the fluid particle mass: it contributes `ψ_k W_d(x_ik)` to the density
+//! of fluid particle i and the pressure acceleration `−ψ_k ((p_i + p_k)/ρ_i²) ∇W_p(x_ik)` with
+//! `p_k = max(0, p_i + ρ_i g·(x_k − x_i))`, the mirrored pressure plus the hydrostatic
+//! difference (static walls in Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057).
 
 use nalgebra::SVector;
 

@@ -10,7 +10,8 @@
 //! * Tait pressure `p = B((ρ/ρ0)^γ − 1)`, γ = 7, `B = ρ0 c²/γ`, `c = v_max / sqrt(η)` with
 //!   the density-error bound η (default 1 %), clamped at p ≥ 0 ([`TaitEos`]);
 //! * the symmetric pressure acceleration with the spiky gradient (W_p),
-//!   `a_i = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_p(x_ij) − Σ_k 2 ψ_k (p_i/ρ_i²) ∇W_p(x_ik)`;
+//!   `a_i = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_p(x_ij) − Σ_k ψ_k ((p_i + p_k)/ρ_i²) ∇W_p(x_ik)`
+//!   with the boundary pressure `p_k = max(0, p_i + ρ_i g·(x_k − x_i))` (Adami et al. 2012);
 //! * viscosity: Monaghan's artificial viscosity (default) or Müller's ∇²W_v form
 //!   ([`Viscosity`]);
 //! * the external acceleration of Eq. (9), gravity plus the air drag of Eq. (10) with the

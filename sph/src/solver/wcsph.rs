@@ -435,6 +435,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                     }
                     let rhoi = rho[i];
                     let pi_r = prr[i];
+                    let pi = pi_r * rhoi * rhoi;
                     let mut s = SVector::<T, D>::zeros();
                     for &j in fl {
                         let j = j as usize;
@@ -466,7 +467,11 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         let r2 = xib.norm_squared();
                         let r = r2.sqrt();
                         let f = k.spiky_factor(r);
-                        let mut coef = psi[b] * two * pi_r * f;
+                        // Mirrored pressure with the hydrostatic difference to the boundary
+                        // particle (Adami, Hu & Adams 2012): p_b = p_i + ρ_i g·(x_b − x_i).
+                        let pb = pi + rhoi * g.dot(&(-xib));
+                        let pb = if pb > T::zero() { pb } else { T::zero() };
+                        let mut coef = psi[b] * (pi_r + pb / (rhoi * rhoi)) * f;
                         if friction {
                             match viscosity {
                                 Viscosity::Artificial { .. } => {
