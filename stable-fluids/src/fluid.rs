@@ -97,7 +97,7 @@ pub struct FluidConfig {
     /// Refuse grids whose estimated memory exceeds this (bytes).
     pub memory_limit_bytes: u64,
     /// Trace characteristics with the second-order midpoint rule (Stam 1999) instead of one
-    /// Euler step (Stam 2003's code). Default true; one extra velocity sample per point.
+    /// Euler step (as Stam 2003's code). Default false (speed); one extra velocity sample per point.
     pub rk2_backtrace: bool,
     /// Advect scalars only in the bounding box of non-ambient cells plus a CFL margin (exact:
     /// cells outside cannot change). Default true.
@@ -128,7 +128,7 @@ impl FluidConfig {
             sources: Vec::new(),
             memory_limit_bytes: 8 << 30,
             skip_empty_scalar_cells: true,
-            rk2_backtrace: true,
+            rk2_backtrace: false,
         }
     }
 
@@ -331,7 +331,8 @@ pub struct StableFluids {
     pressure: Vec<f64>,
     stencil: Stencil,
     solver: Box<dyn LinearSolver>,
-    diffusion_solver: Box<dyn LinearSolver>,
+    /// Cached implicit-diffusion operators and solvers: u, v, w faces and cells.
+    diffusion: [Option<(Stencil, crate::solvers::MgPcg)>; 4],
     vapour: Field,
     age_mass: Field,
     temperature: Field,
@@ -366,7 +367,7 @@ impl StableFluids {
             pressure: vec![0.0; n],
             stencil: Stencil::from_mask(dims, periodic, &vec![true; n], [false; 6], 0.0, 1.0),
             solver,
-            diffusion_solver: SolverKind::MgPcg.build(),
+            diffusion: [None, None, None, None],
             vapour: cell(0.0),
             age_mass: cell(0.0),
             temperature: cell(cfg.ambient_temperature),
@@ -559,6 +560,7 @@ impl StableFluids {
         let active: Vec<bool> = self.solid.iter().map(|s| !s).collect();
         let dir = [0, 1, 2, 3, 4, 5].map(|f| self.cfg.boundaries.faces[f] == Boundary::Open);
         self.stencil = Stencil::from_mask(d, self.periodic, &active, dir, 0.0, 1.0);
+        self.diffusion = [None, None, None, None];
         self.enforce_velocity_bc();
     }
 
@@ -948,58 +950,85 @@ impl StableFluids {
         self.pressure.iter().map(|p| p * s).collect()
     }
 
+    /// The diffusion operator of face component `a` (0–2) or of the cells (3), built once per
+    /// mask. Face grids drop the duplicate last face of a periodic axis; fixed faces (walls,
+    /// solids, inflow) are inactive, i.e. zero-gradient for their neighbours.
+    fn diffusion_operator(&mut self, a: usize) -> &mut (Stencil, crate::solvers::MgPcg) {
+        if self.diffusion[a].is_none() {
+            let d = self.cfg.grid.dims;
+            let st = if a == 3 {
+                let active: Vec<bool> = self.solid.iter().map(|s| !s).collect();
+                Stencil::from_mask(d, self.periodic, &active, [false; 6], 1.0, 0.0)
+            } else {
+                let comp = self.vel.component(a);
+                let mut cd = comp.n;
+                if self.periodic[a] {
+                    cd[a] = d[a];
+                }
+                let mut fixed = vec![false; comp.data.len()];
+                for &(idx, _) in &self.fixed[a] {
+                    fixed[idx] = true;
+                }
+                let mut active = vec![true; cd[0] * cd[1] * cd[2]];
+                for k in 0..cd[2] {
+                    for j in 0..cd[1] {
+                        for i in 0..cd[0] {
+                            active[i + cd[0] * (j + cd[1] * k)] = !fixed[comp.index(i, j, k)];
+                        }
+                    }
+                }
+                Stencil::from_mask(cd, self.periodic, &active, [false; 6], 1.0, 0.0)
+            };
+            self.diffusion[a] = Some((st, crate::solvers::MgPcg::default()));
+        }
+        self.diffusion[a].as_mut().expect("built above")
+    }
+
     fn diffuse_velocity(&mut self, dt: f64) -> SolveStats {
         let h = self.cfg.grid.cell_size;
         let coef = self.cfg.viscosity * dt / (h * h);
-        let d = self.cfg.grid.dims;
         let mut worst = SolveStats {
             converged: true,
             ..Default::default()
         };
         for a in 0..3 {
+            let cd = self.diffusion_operator(a).0.dims;
             let comp = self.vel.component(a);
-            // compact dims: on a periodic axis the duplicate last face is dropped
-            let mut cd = comp.n;
-            if self.periodic[a] {
-                cd[a] = d[a];
-            }
-            let mut fixed = vec![false; comp.data.len()];
-            for &(idx, _) in &self.fixed[a] {
-                fixed[idx] = true;
-            }
             let cn = cd[0] * cd[1] * cd[2];
             let mut gather = vec![0.0; cn];
-            let mut active = vec![true; cn];
             for k in 0..cd[2] {
                 for j in 0..cd[1] {
-                    for i in 0..cd[0] {
-                        let src = comp.index(i, j, k);
-                        let dst = i + cd[0] * (j + cd[1] * k);
-                        gather[dst] = comp.data[src];
-                        active[dst] = !fixed[src];
-                    }
+                    let (src, dst) = (comp.index(0, j, k), cd[0] * (j + cd[1] * k));
+                    gather[dst..dst + cd[0]].copy_from_slice(&comp.data[src..src + cd[0]]);
                 }
             }
-            let st = Stencil::from_mask(cd, self.periodic, &active, [false; 6], 1.0, coef);
             let mut x = gather.clone();
-            let s = self
-                .diffusion_solver
-                .solve(&st, &gather, &mut x, 1e-10, 500);
+            let (st, solver) = self.diffusion_operator(a);
+            st.coef = coef;
+            let s = if coef < 0.05 {
+                // I + cL with c ≪ 1 is nearly the identity: diagonal CG converges in a few
+                // cheap iterations
+                crate::solvers::JacobiCg.solve(st, &gather, &mut x, 1e-10, 500)
+            } else {
+                solver.solve(st, &gather, &mut x, 1e-10, 500)
+            };
             if s.relative_residual > worst.relative_residual || s.iterations > worst.iterations {
                 worst = s;
             }
+            let flags = std::mem::take(&mut st.flags);
             let comp = self.vel.component_mut(a);
             for k in 0..cd[2] {
                 for j in 0..cd[1] {
                     for i in 0..cd[0] {
                         let dst = i + cd[0] * (j + cd[1] * k);
-                        if active[dst] {
+                        if flags[dst] & INACTIVE == 0 {
                             let idx = comp.index(i, j, k);
                             comp.data[idx] = x[dst];
                         }
                     }
                 }
             }
+            self.diffusion[a].as_mut().expect("built").0.flags = flags;
         }
         self.enforce_velocity_bc();
         worst
@@ -1010,27 +1039,38 @@ impl StableFluids {
     fn diffuse_scalar(&mut self, which: usize, dt: f64) {
         let h = self.cfg.grid.cell_size;
         let coef = self.cfg.scalar_diffusivity * dt / (h * h);
-        let d = self.cfg.grid.dims;
-        let active: Vec<bool> = self.solid.iter().map(|s| !s).collect();
-        let st = Stencil::from_mask(d, self.periodic, &active, [false; 6], 1.0, coef);
-        let field = match which {
-            0 => &mut self.vapour,
-            1 => &mut self.age_mass,
-            _ => &mut self.temperature,
+        let b = match which {
+            0 => self.vapour.data.clone(),
+            1 => self.age_mass.data.clone(),
+            _ => self.temperature.data.clone(),
         };
-        let b = field.data.clone();
         let mut x = b.clone();
-        self.diffusion_solver.solve(&st, &b, &mut x, 1e-12, 500);
+        let (st, solver) = self.diffusion_operator(3);
+        st.coef = coef;
+        if coef < 0.05 {
+            crate::solvers::JacobiCg.solve(st, &b, &mut x, 1e-12, 500);
+        } else {
+            solver.solve(st, &b, &mut x, 1e-12, 500);
+        }
         let mut r = vec![0.0; x.len()];
         st.residual(&b, &x, &mut r);
-        let n_act = active.iter().filter(|a| **a).count().max(1);
+        let n_act = st
+            .flags
+            .iter()
+            .filter(|f| **f & INACTIVE == 0)
+            .count()
+            .max(1);
         let corr = r.iter().sum::<f64>() / n_act as f64;
-        for (idx, v) in x.iter_mut().enumerate() {
-            if active[idx] {
+        for (v, f) in x.iter_mut().zip(&st.flags) {
+            if f & INACTIVE == 0 {
                 *v += corr;
             }
         }
-        field.data = x;
+        match which {
+            0 => self.vapour.data = x,
+            1 => self.age_mass.data = x,
+            _ => self.temperature.data = x,
+        }
     }
 
     /// Index box of cells holding vapour or non-ambient temperature, grown by `margin` cells.

@@ -11,10 +11,11 @@
 //!    + \nu\nabla^2\mathbf u + \mathbf f, \qquad \nabla\cdot\mathbf u = 0, $$
 //!
 //! split as in Stam 1999: add forces, advect (semi-Lagrangian, or MacCormack / BFECC), diffuse
-//! implicitly, project. The force is the buoyancy of Eq. (17), `((ρ_l − ρ_u)/ρ_l) g` on the face
-//! between a lower and an upper cell, from the moist-air density of Eq. (16),
-//! `ρ = 1.293 · 273.15/(273.15+T) · p/1013.25 · (1 − 0.378 e/p)` with the vapour pressure
-//! `e = e_amb + ρ_v R_v T`; a parcel and a Boussinesq buoyancy are options. Transported scalars:
+//! implicitly, project. The force is a buoyancy from the moist-air density of Eq. (16):
+//! Eq. (17), `((ρ_l − ρ_u)/ρ_l) g` on the face between a lower and an upper cell, or the parcel
+//! form `((ρ − ρ_amb)/ρ) g` (default), or a Boussinesq buoyancy, with
+//! `ρ = 1.293 · 273.15/(273.15+T) · p/1013.25 · (1 − 0.378 e/p)` and the vapour pressure
+//! `e = e_amb + ρ_v R_v T`. Transported scalars:
 //! vapour (cloud) density, temperature and the vapour's mass-weighted age, with sources and
 //! removal after a lifetime (the paper's step B4), and an exact vapour-mass budget per step.
 //!
@@ -33,16 +34,20 @@
 //! ## Modules
 //! * [`grid`]: [`GridSpec`], the MAC [`MacVelocity`] and trilinear sampling.
 //! * [`solvers`]: the [`LinearSolver`] trait with [`GaussSeidel`] (Stam's 20 sweeps),
-//!   [`MicCg`] and [`MgPcg`]; each reports [`SolveStats`].
+//!   [`MicCg`], [`MgPcg`] (the fast one) and [`JacobiCg`]; each reports [`SolveStats`].
 //! * [`advection`]: semi-Lagrangian, MacCormack, BFECC, donor-cell flux form.
 //! * [`moist_air`]: Eq. (16), saturation vapour pressure, Eq. (17).
 //! * [`boundary`]: walls, open, inflow, wind, periodic faces; wind profiles.
 //! * [`fluid`]: the [`StableFluids`] solver and its coupling calls.
 //!
-//! No feature flags; `f64` throughout.
+//! No feature flags; `f64` throughout. Defaults ([`FluidConfig::new`]): closed box, air
+//! (ν = 1.5e-5 m²/s, 20 °C, 1013.25 hPa), semi-Lagrangian advection with Euler backtrace,
+//! MGPCG to a relative residual of 1e-6, parcel buoyancy ([`Buoyancy::Eq17`] is the printed
+//! form: see the errata in `docs/stable-fluids.md`). For an exact water-mass ledger choose
+//! [`MassTransport::FluxForm`].
 //!
 //! ## Example
-//! A warm, moist blob at the bottom of a closed box rises (Eq. 17), the projection leaves the
+//! A warm, moist blob at the bottom of a closed box rises, the projection leaves the
 //! velocity divergence-free, and the vapour mass is accounted for:
 //! ```
 //! use waterfall_stable_fluids::{nalgebra::Vector3, FluidConfig, GridSpec, StableFluids};
@@ -79,5 +84,5 @@ pub use fluid::{
     estimate_bytes,
 };
 pub use grid::{Field, GridSpec, MacVelocity};
-pub use solvers::{GaussSeidel, LinearSolver, MgPcg, MicCg, SolveStats, SolverKind};
+pub use solvers::{GaussSeidel, JacobiCg, LinearSolver, MgPcg, MicCg, SolveStats, SolverKind};
 pub use stencil::Stencil;

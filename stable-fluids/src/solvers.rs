@@ -250,6 +250,50 @@ fn pcg<P: Preconditioner>(
     }
 }
 
+/// Conjugate gradient with a diagonal (Jacobi) preconditioner: cheap iterations, for
+/// well-conditioned systems such as implicit diffusion with `ν Δt / h² ≪ 1`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct JacobiCg;
+
+impl Preconditioner for JacobiCg {
+    fn prepare(&mut self, _a: &Stencil) {}
+
+    fn apply(&mut self, a: &Stencil, r: &[f64], z: &mut [f64]) {
+        let (s, c) = (a.shift, a.coef);
+        z.par_chunks_mut(8192)
+            .zip(r.par_chunks(8192))
+            .zip(a.flags.par_chunks(8192))
+            .for_each(|((zs, rs), fs)| {
+                for l in 0..zs.len() {
+                    let f = fs[l];
+                    let d = s + c * diag_count(f);
+                    zs[l] = if f & INACTIVE != 0 || d == 0.0 {
+                        0.0
+                    } else {
+                        rs[l] / d
+                    };
+                }
+            });
+    }
+}
+
+impl LinearSolver for JacobiCg {
+    fn name(&self) -> String {
+        "JCG".into()
+    }
+
+    fn solve(
+        &mut self,
+        a: &Stencil,
+        b: &[f64],
+        x: &mut [f64],
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> SolveStats {
+        pcg(self, a, b, x, tolerance, max_iterations)
+    }
+}
+
 /// Conjugate gradient with a MIC(0) preconditioner (Bridson 2015, Fig. 5.7–5.8).
 ///
 /// The triangular solves are sequential (one core); couplings across periodic edges are kept
@@ -532,7 +576,7 @@ fn coarsen(fine: &Level, periodic: [bool; 3]) -> Option<Level> {
 pub struct MgPcg {
     generation: u64,
     levels: Vec<Level>,
-    /// Red-black sweeps before and after the coarse correction on each level (default 2).
+    /// Red-black sweeps before and after the coarse correction on each level (0 = default 1).
     pub smoothing: usize,
     /// Symmetric sweep pairs on the coarsest level (default 40).
     pub coarse_sweeps: usize,
