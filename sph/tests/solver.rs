@@ -488,3 +488,66 @@ fn f32_and_f64_agree_in_3d() {
     );
     assert!(z64 < 0.1, "the block slumps");
 }
+
+/// A 3D lip stream with air drag falls H = 1 m into a half-space sink (the coupling crate's
+/// scene in small): the run is stable, every removal is reported on the plane, mass balances,
+/// and the mean impact speed is just below the drag-free `sqrt(u² + 2 g H)` (drag at 4.5 m/s
+/// is a few per cent of gravity for these particles).
+#[test]
+fn lip_stream_into_basin_sink_3d() {
+    let dx = 0.04;
+    let (u, height) = (1.0, 1.0);
+    let mut p = SolverParams::<f64, 3>::water(dx, (u * u + 2.0 * G * height).sqrt() + 0.5);
+    p.air_drag = Some(AirDrag::still_air());
+    let e = LipEmitter {
+        center: Vector3::new(0.0, 0.0, height),
+        velocity: Vector3::new(u, 0.0, 0.0),
+        width_direction: Vector3::new(0.0, 1.0, 0.0),
+        width: 0.32,
+        thickness: 0.08,
+        flow_rate: u * 0.32 * 0.08,
+        start_time: 0.0,
+        stop_time: None,
+    };
+    let mut s = Scene::new(
+        p,
+        Vector3::new(-0.5, -0.5, -0.2),
+        Vector3::new(2.0, 0.5, 1.5),
+    )
+    .emitter(e)
+    .sink(Sink::HalfSpace {
+        point: Vector3::zeros(),
+        normal: Vector3::z(),
+    })
+    .build()
+    .unwrap();
+    let mut events = Vec::new();
+    while s.time() < 1.0 {
+        let mut r = s.step(StepSize::Adaptive).unwrap();
+        events.append(&mut r.removed);
+    }
+    assert!(events.len() > 100, "{} impacts", events.len());
+    let v_free = (u * u + 2.0 * G * height).sqrt();
+    let mean: f64 = events.iter().map(|e| e.velocity.norm()).sum::<f64>() / events.len() as f64;
+    let mass_in = s.emitted_particles() as f64 * s.particle_mass();
+    let mass_out: f64 = events.iter().map(|e| e.mass).sum();
+    let main = events
+        .iter()
+        .filter(|e| e.class == ParticleClass::MainStream)
+        .count();
+    eprintln!("impact classes: {main} main stream of {}", events.len());
+    eprintln!(
+        "{} impacts, mean impact speed {mean:.4} m/s vs drag-free {v_free:.4} m/s ({:+.2} %), mass in {mass_in:.4} kg = out {mass_out:.4} + in flight {:.4}",
+        events.len(),
+        100.0 * (mean / v_free - 1.0),
+        s.total_fluid_mass()
+    );
+    assert!(
+        events
+            .iter()
+            .all(|e| e.position.z.abs() < 1e-9 && e.cause == RemovalCause::Sink(0))
+    );
+    assert!(mean < v_free && mean > 0.97 * v_free);
+    assert!((mass_in - mass_out - s.total_fluid_mass()).abs() < 1e-9);
+    assert_eq!(s.left_domain(), 0);
+}
