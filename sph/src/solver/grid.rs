@@ -237,6 +237,13 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
             d * d
         };
         if !self.hashed {
+            // Squared gaps from x to the cells at offsets −R..R on each axis, once per query.
+            let mut gaps = [[T::zero(); SPAN]; D];
+            for k in 0..D {
+                for o in 0..SPAN {
+                    gaps[k][o] = gap2(k, c[k] + o as i64 - REACH);
+                }
+            }
             // Rows along axis 0 are contiguous: (2R+1)^(D-1) ranges, rows out of reach skipped.
             let rows = SPAN.pow(D as u32 - 1);
             'rows: for r in 0..rows {
@@ -244,36 +251,35 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 let mut code = r;
                 let mut g2 = T::zero();
                 for k in 1..D {
-                    let o = (code % SPAN) as i64 - REACH;
+                    let o = code % SPAN;
                     code /= SPAN;
-                    cc[k] += o;
+                    cc[k] += o as i64 - REACH;
                     if cc[k] < 0 || cc[k] >= self.dims[k] {
                         continue 'rows;
                     }
-                    if o != 0 {
-                        g2 += gap2(k, cc[k]);
-                    }
+                    g2 += gaps[k][o];
                 }
                 if g2 >= r2 {
                     continue;
                 }
                 // Clip the row to the cells within the remaining radius along axis 0.
                 let rest = r2 - g2;
-                let mut lo0 = (c[0] - REACH).max(0);
-                while lo0 < c[0] && gap2(0, lo0) >= rest {
-                    lo0 += 1;
+                let mut lo = 0;
+                while lo < REACH as usize && gaps[0][lo] >= rest {
+                    lo += 1;
                 }
-                let mut hi0 = (c[0] + REACH).min(self.dims[0] - 1);
-                while hi0 > c[0] && gap2(0, hi0) >= rest {
-                    hi0 -= 1;
+                let mut hi = SPAN - 1;
+                while hi > REACH as usize && gaps[0][hi] >= rest {
+                    hi -= 1;
                 }
+                let lo0 = (c[0] + lo as i64 - REACH).max(0);
+                let hi0 = (c[0] + hi as i64 - REACH).min(self.dims[0] - 1);
                 if lo0 > hi0 {
                     continue;
                 }
                 cc[0] = lo0;
                 let a = self.linear(&cc);
-                cc[0] = hi0;
-                let b = self.linear(&cc);
+                let b = a + (hi0 - lo0) as usize;
                 let s = self.starts[a] as usize;
                 let e = self.starts[b + 1] as usize;
                 if e > s {
