@@ -193,9 +193,9 @@ pub(crate) fn lattice_kernel_sum<T: SolverFloat, const D: usize>(
 
 /// `(1/D) Σ_j V r_j² f(r_j)` over the same lattice with `V = Δx^D`: the trace of the
 /// discrete gradient moment `−Σ_j V x_j ⊗ ∇W_p(x_j)` over D, which is 1 for a consistent
-/// gradient. The spiky gradient on a lattice with h = 2Δx gives about 0.77 in 2D, so a
-/// column at rest needs 1/0.77 times the hydrostatic pressure; the solver divides the spiky
-/// gradient by this moment.
+/// gradient. The spiky gradient on a lattice with h = 2Δx gives 0.886 in 2D and 0.956 in 3D,
+/// so a column at rest would need 1/0.886 times the hydrostatic pressure; the solver divides
+/// the spiky gradient by this moment.
 pub(crate) fn lattice_gradient_moment<T: SolverFloat, const D: usize>(
     kernels: &super::float::Kernels<T>,
     dx: T,

@@ -67,7 +67,7 @@ pub struct SolverParams<T, const D: usize> {
     /// α_free of Eq. (1) (dimensionless), default 0.9.
     pub alpha_free: T,
     /// α_iso of Eq. (2) (dimensionless), default 0.35: a particle alone has ρ/ρ0 = 0.31 (2D)
-    /// or 0.20 (3D) at h = 2Δx, one with a neighbour at Δx about 0.45.
+    /// or 0.19 (3D) at h = 2Δx, one with a neighbour at Δx about 0.45.
     pub alpha_iso: T,
     /// CFL number C_cfl in `dt ≤ C_cfl h/(c + v_max)` (dimensionless, h the support radius),
     /// default 0.2, allowed (0, 1].

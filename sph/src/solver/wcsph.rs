@@ -209,7 +209,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         .fold(T::zero(), |a, b| a + b);
                     // Akinci's ψ, capped at the fluid particle mass: on the multi-layer
                     // lattice walls the layer next to the fluid sees only a half space of
-                    // boundary neighbours, and the uncapped ψ ≈ 1.6 m over-weights it.
+                    // boundary neighbours, and the uncapped ψ (up to 1.6 m) over-weights it.
                     (params.rest_density / s).min(mass)
                 })
             })
