@@ -12,6 +12,7 @@
 
 pub mod data;
 pub mod droplet;
+pub mod fluids;
 pub mod font;
 pub mod plot;
 pub mod sph;
@@ -61,6 +62,9 @@ pub fn groups() -> Vec<(&'static str, ChartFn)> {
         ("sph_step_scaling", sph::step_scaling),
         ("sph_stability", sph::stability),
         ("sph_dam_break", sph::dam_break),
+        ("fluids_cost_accuracy", fluids::cost_accuracy),
+        ("fluids_stability", fluids::stability),
+        ("fluids_scaling", fluids::scaling),
     ]
 }
 
