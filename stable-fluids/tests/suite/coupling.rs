@@ -262,3 +262,21 @@ fn wind_profiles() {
         .is_err()
     );
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// Any point inside the grid and any mass: the total grows by exactly that mass, and a
+    /// flux-form step then keeps the budget closed.
+    #[test]
+    fn any_point_addition_is_exact(x in 0.0f64..2.0, y in 0.0f64..2.0, z in 0.0f64..2.0, m in 0.0f64..1.0) {
+        let grid = GridSpec::new([5, 5, 5], 0.4, Vector3::zeros()).unwrap();
+        let mut cfg = FluidConfig::new(grid);
+        cfg.mass_transport = MassTransport::FluxForm;
+        let mut f = StableFluids::new(cfg).unwrap();
+        let p = Vector3::new(x.min(1.999), y.min(1.999), z.min(1.999));
+        f.add_vapour(&p, m).unwrap();
+        proptest::prop_assert!((f.total_vapour_mass() - m).abs() <= 1e-15 * m.max(1e-300) * 10.0);
+        let r = f.step(0.1).unwrap();
+        proptest::prop_assert!(ledger(&r.vapour).abs() <= 1e-15);
+    }
+}
