@@ -149,6 +149,21 @@ pub fn advect_field(
     region: IndexBox,
     rk2: bool,
 ) {
+    advect_field_with(field, vel, dt, h, scheme, region, rk2, &mut Vec::new());
+}
+
+/// [`advect_field`] reusing `scratch` (any content; left holding the old values) so that a
+/// stepping loop does not allocate and page-fault a fresh array every step.
+pub fn advect_field_with(
+    field: &mut Field,
+    vel: &MacVelocity,
+    dt: f64,
+    h: f64,
+    scheme: AdvectionScheme,
+    region: IndexBox,
+    rk2: bool,
+    scratch: &mut Vec<f64>,
+) {
     if region.count() == 0 {
         return;
     }
@@ -156,9 +171,12 @@ pub fn advect_field(
     let len = field.data.len();
     match scheme {
         AdvectionScheme::SemiLagrangian => {
-            let mut out = field.data.clone();
-            sl_pass(field, vel, dtc, &mut out, region, rk2, None);
-            field.data = out;
+            scratch.resize(len, 0.0);
+            if region != IndexBox::full(field.n) {
+                scratch.copy_from_slice(&field.data);
+            }
+            sl_pass(field, vel, dtc, scratch, region, rk2, None);
+            std::mem::swap(&mut field.data, scratch);
         }
         AdvectionScheme::MacCormack | AdvectionScheme::MacCormackUnlimited => {
             let limit = scheme == AdvectionScheme::MacCormack;

@@ -332,11 +332,15 @@ pub struct StableFluids {
     stencil: Stencil,
     solver: Box<dyn LinearSolver>,
     /// Cached implicit-diffusion operators and solvers: u, v, w faces and cells.
-    diffusion: [Option<(Stencil, crate::solvers::MgPcg)>; 4],
+    diffusion: [Option<(Stencil, crate::solvers::MgPcg, crate::solvers::JacobiCg)>; 4],
     vapour: Field,
     age_mass: Field,
     temperature: Field,
     time: f64,
+    /// Scratch: the velocity before self-advection, an advection buffer, the projection rhs.
+    vel_old: MacVelocity,
+    scratch: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl std::fmt::Debug for StableFluids {
@@ -372,6 +376,9 @@ impl StableFluids {
             age_mass: cell(0.0),
             temperature: cell(cfg.ambient_temperature),
             time: 0.0,
+            vel_old: MacVelocity::new(dims, periodic),
+            scratch: Vec::new(),
+            rhs: vec![0.0; n],
             cfg,
         };
         s.rebuild_boundaries();
@@ -696,15 +703,29 @@ impl StableFluids {
         lap(&mut tm.forces);
         let m = self.vel.max_abs();
         let cfl = m[0].max(m[1]).max(m[2]) * dt / h;
-        let old = self.vel.clone();
+        for a in 0..3 {
+            self.vel_old
+                .component_mut(a)
+                .data
+                .copy_from_slice(&self.vel.component(a).data);
+        }
+        let old = &self.vel_old;
         let scheme = self.cfg.advection;
         let rk2 = self.cfg.rk2_backtrace;
         for a in 0..3 {
             let comp = self.vel.component_mut(a);
             let full = IndexBox::full(comp.n);
-            advect_field(comp, &old, dt, h, scheme, full, rk2);
+            crate::advection::advect_field_with(
+                comp,
+                old,
+                dt,
+                h,
+                scheme,
+                full,
+                rk2,
+                &mut self.scratch,
+            );
         }
-        drop(old);
         self.enforce_velocity_bc();
         lap(&mut tm.advect_velocity);
         let viscosity = if self.cfg.viscosity > 0.0 {
@@ -795,11 +816,13 @@ impl StableFluids {
     /// configured solver and subtract the face gradient of ψ (ψ = p Δt / (ρ h), m/s).
     pub fn project(&mut self) -> SolveStats {
         let d = self.cfg.grid.dims;
-        let rhs = {
+        let mut rhs = std::mem::take(&mut self.rhs);
+        rhs.resize(self.cfg.grid.cell_count(), 0.0);
+        {
             let v = &self.vel;
             let solid = &self.solid;
-            let mut b = vec![0.0; self.cfg.grid.cell_count()];
-            crate::stencil::par_cells(d, &mut b, |idx, i, j, k| {
+            let b = &mut rhs;
+            crate::stencil::par_cells(d, b, |idx, i, j, k| {
                 if solid[idx] {
                     return 0.0;
                 }
@@ -807,12 +830,12 @@ impl StableFluids {
                     + (v.v.at(i, j + 1, k) - v.v.at(i, j, k))
                     + (v.w.at(i, j, k + 1) - v.w.at(i, j, k)))
             });
-            b
-        };
+        }
         let (tol, maxit) = (self.cfg.tolerance, self.cfg.max_iterations);
         let stats = self
             .solver
             .solve(&self.stencil, &rhs, &mut self.pressure, tol, maxit);
+        self.rhs = rhs;
         self.subtract_gradient();
         stats
     }
@@ -953,7 +976,10 @@ impl StableFluids {
     /// The diffusion operator of face component `a` (0–2) or of the cells (3), built once per
     /// mask. Face grids drop the duplicate last face of a periodic axis; fixed faces (walls,
     /// solids, inflow) are inactive, i.e. zero-gradient for their neighbours.
-    fn diffusion_operator(&mut self, a: usize) -> &mut (Stencil, crate::solvers::MgPcg) {
+    fn diffusion_operator(
+        &mut self,
+        a: usize,
+    ) -> &mut (Stencil, crate::solvers::MgPcg, crate::solvers::JacobiCg) {
         if self.diffusion[a].is_none() {
             let d = self.cfg.grid.dims;
             let st = if a == 3 {
@@ -979,7 +1005,11 @@ impl StableFluids {
                 }
                 Stencil::from_mask(cd, self.periodic, &active, [false; 6], 1.0, 0.0)
             };
-            self.diffusion[a] = Some((st, crate::solvers::MgPcg::default()));
+            self.diffusion[a] = Some((
+                st,
+                crate::solvers::MgPcg::default(),
+                crate::solvers::JacobiCg::default(),
+            ));
         }
         self.diffusion[a].as_mut().expect("built above")
     }
@@ -1003,12 +1033,22 @@ impl StableFluids {
                 }
             }
             let mut x = gather.clone();
-            let (st, solver) = self.diffusion_operator(a);
+            let (st, solver, jacobi) = self.diffusion_operator(a);
             st.coef = coef;
-            let s = if coef < 0.05 {
-                // I + cL with c ≪ 1 is nearly the identity: diagonal CG converges in a few
-                // cheap iterations
-                crate::solvers::JacobiCg.solve(st, &gather, &mut x, 1e-10, 500)
+            let gs = if coef < 0.01 {
+                // I + cL with c ≪ 1: each Gauss–Seidel sweep cuts the error by about (6c)²,
+                // two sweeps usually reach the tolerance
+                let g =
+                    crate::solvers::GaussSeidel { sweeps: 2 }.solve(st, &gather, &mut x, 1e-10, 0);
+                (g.relative_residual <= 1e-10).then_some(g)
+            } else {
+                None
+            };
+            let s = if let Some(g) = gs {
+                g
+            } else if coef < 0.05 {
+                // nearly the identity: diagonal CG converges in a few cheap iterations
+                jacobi.solve(st, &gather, &mut x, 1e-10, 500)
             } else {
                 solver.solve(st, &gather, &mut x, 1e-10, 500)
             };
@@ -1045,10 +1085,10 @@ impl StableFluids {
             _ => self.temperature.data.clone(),
         };
         let mut x = b.clone();
-        let (st, solver) = self.diffusion_operator(3);
+        let (st, solver, jacobi) = self.diffusion_operator(3);
         st.coef = coef;
         if coef < 0.05 {
-            crate::solvers::JacobiCg.solve(st, &b, &mut x, 1e-12, 500);
+            jacobi.solve(st, &b, &mut x, 1e-12, 500);
         } else {
             solver.solve(st, &b, &mut x, 1e-12, 500);
         }

@@ -145,6 +145,33 @@ impl LinearSolver for GaussSeidel {
     }
 }
 
+/// Vectors reused by [`pcg`] from one solve to the next (no page faults from fresh large
+/// allocations every step).
+#[derive(Debug, Clone, Default)]
+struct Workspace {
+    b: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    q: Vec<f64>,
+    p: Vec<f64>,
+}
+
+impl Workspace {
+    fn ensure(&mut self, n: usize) {
+        for v in [
+            &mut self.b,
+            &mut self.r,
+            &mut self.z,
+            &mut self.q,
+            &mut self.p,
+        ] {
+            if v.len() != n {
+                *v = vec![0.0; n];
+            }
+        }
+    }
+}
+
 /// A preconditioner `z = M⁻¹ r` for [`pcg`].
 trait Preconditioner {
     fn prepare(&mut self, a: &Stencil);
@@ -154,15 +181,28 @@ trait Preconditioner {
 /// Preconditioned conjugate gradient (Saad 2003, Alg. 9.1) with a warm start.
 fn pcg<P: Preconditioner>(
     pre: &mut P,
+    ws: &mut Workspace,
     a: &Stencil,
-    b: &[f64],
+    b_in: &[f64],
     x: &mut [f64],
     tolerance: f64,
     max_iterations: usize,
 ) -> SolveStats {
-    let b = prepare_rhs(a, b);
-    let bnorm = norm(&b);
     let n = x.len();
+    ws.ensure(n);
+    let Workspace { b, r, z, q, p } = ws;
+    b.par_chunks_mut(8192)
+        .zip(b_in.par_chunks(8192))
+        .zip(a.flags.par_chunks(8192))
+        .for_each(|((d, s), f)| {
+            for l in 0..d.len() {
+                d[l] = if f[l] & INACTIVE != 0 { 0.0 } else { s[l] };
+            }
+        });
+    if a.singular {
+        remove_mean(&a.flags, b);
+    }
+    let bnorm = norm(b);
     if bnorm == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
         return SolveStats {
@@ -178,27 +218,23 @@ fn pcg<P: Preconditioner>(
         }
     }
     pre.prepare(a);
-    let mut r = vec![0.0; n];
-    a.residual(&b, x, &mut r);
+    a.residual(b, x, r);
     if a.singular {
-        remove_mean(&a.flags, &mut r);
+        remove_mean(&a.flags, r);
     }
-    let r0 = norm(&r) / bnorm;
-    let mut res = r0;
+    let r0 = norm(r) / bnorm;
     let mut it = 0;
-    if res > tolerance {
-        let mut z = vec![0.0; n];
-        let mut q = vec![0.0; n];
-        pre.apply(a, &r, &mut z);
+    if r0 > tolerance {
+        pre.apply(a, r, z);
         if a.singular {
-            remove_mean(&a.flags, &mut z);
+            remove_mean(&a.flags, z);
         }
-        let mut p = z.clone();
-        let mut rz = dot(&r, &z);
+        p.copy_from_slice(z);
+        let mut rz = dot(r, z);
         while it < max_iterations {
             it += 1;
-            a.apply(&p, &mut q);
-            let pq = dot(&p, &q);
+            a.apply(p, q);
+            let pq = dot(p, q);
             if pq <= 0.0 || !pq.is_finite() {
                 break;
             }
@@ -217,15 +253,14 @@ fn pcg<P: Preconditioner>(
                     s
                 })
                 .sum();
-            res = rr.sqrt() / bnorm;
-            if res <= tolerance {
+            if rr.sqrt() / bnorm <= tolerance {
                 break;
             }
-            pre.apply(a, &r, &mut z);
+            pre.apply(a, r, z);
             if a.singular {
-                remove_mean(&a.flags, &mut z);
+                remove_mean(&a.flags, z);
             }
-            let rz_new = dot(&r, &z);
+            let rz_new = dot(r, z);
             let beta = rz_new / rz;
             rz = rz_new;
             p.par_chunks_mut(8192)
@@ -240,8 +275,7 @@ fn pcg<P: Preconditioner>(
     if a.singular {
         remove_mean(&a.flags, x);
     }
-    let res_true = relative_residual(a, &b, x, &mut r, bnorm);
-    let _ = res;
+    let res_true = relative_residual(a, b, x, r, bnorm);
     SolveStats {
         iterations: it,
         initial_relative_residual: r0,
@@ -252,10 +286,16 @@ fn pcg<P: Preconditioner>(
 
 /// Conjugate gradient with a diagonal (Jacobi) preconditioner: cheap iterations, for
 /// well-conditioned systems such as implicit diffusion with `ν Δt / h² ≪ 1`.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct JacobiCg;
+#[derive(Debug, Clone, Default)]
+pub struct JacobiCg {
+    ws: Workspace,
+}
 
-impl Preconditioner for JacobiCg {
+/// The diagonal preconditioner of [`JacobiCg`].
+#[derive(Debug, Clone, Copy, Default)]
+struct Jacobi;
+
+impl Preconditioner for Jacobi {
     fn prepare(&mut self, _a: &Stencil) {}
 
     fn apply(&mut self, a: &Stencil, r: &[f64], z: &mut [f64]) {
@@ -290,7 +330,15 @@ impl LinearSolver for JacobiCg {
         tolerance: f64,
         max_iterations: usize,
     ) -> SolveStats {
-        pcg(self, a, b, x, tolerance, max_iterations)
+        pcg(
+            &mut Jacobi,
+            &mut self.ws,
+            a,
+            b,
+            x,
+            tolerance,
+            max_iterations,
+        )
     }
 }
 
@@ -306,6 +354,7 @@ pub struct MicCg {
     /// `1 / sqrt(e_i)` of the factor.
     precon: Vec<f64>,
     q: Vec<f64>,
+    ws: Workspace,
 }
 
 impl MicCg {
@@ -447,7 +496,10 @@ impl LinearSolver for MicCg {
         tolerance: f64,
         max_iterations: usize,
     ) -> SolveStats {
-        pcg(self, a, b, x, tolerance, max_iterations)
+        let mut ws = std::mem::take(&mut self.ws);
+        let s = pcg(self, &mut ws, a, b, x, tolerance, max_iterations);
+        self.ws = ws;
+        s
     }
 }
 
@@ -584,6 +636,7 @@ pub struct MgPcg {
     coef: f64,
     singular: bool,
     periodic: [bool; 3],
+    ws: Workspace,
 }
 
 impl MgPcg {
@@ -742,7 +795,10 @@ impl LinearSolver for MgPcg {
         tolerance: f64,
         max_iterations: usize,
     ) -> SolveStats {
-        pcg(self, a, b, x, tolerance, max_iterations)
+        let mut ws = std::mem::take(&mut self.ws);
+        let s = pcg(self, &mut ws, a, b, x, tolerance, max_iterations);
+        self.ws = ws;
+        s
     }
 }
 
