@@ -742,20 +742,24 @@ fn prolong_add(coarse: &Level, fine: &mut Level) {
     let flags = &fine.flags;
     let dims = fine.dims;
     let slab = dims[0] * dims[1];
-    fine.x.par_chunks_mut(slab).enumerate().for_each(|(k, xs)| {
-        let ck = if cz[2] { k / 2 } else { k };
-        for j in 0..dims[1] {
-            let cj = if cz[1] { j / 2 } else { j };
-            for i in 0..dims[0] {
-                let idx = i + dims[0] * j;
-                if flags[idx + k * slab] & INACTIVE != 0 {
-                    continue;
+    fine.x
+        .par_chunks_mut(slab)
+        .with_min_len(crate::stencil::min_slabs(slab))
+        .enumerate()
+        .for_each(|(k, xs)| {
+            let ck = if cz[2] { k / 2 } else { k };
+            for j in 0..dims[1] {
+                let cj = if cz[1] { j / 2 } else { j };
+                for i in 0..dims[0] {
+                    let idx = i + dims[0] * j;
+                    if flags[idx + k * slab] & INACTIVE != 0 {
+                        continue;
+                    }
+                    let ci = if cz[0] { i / 2 } else { i };
+                    xs[idx] += xc[ci + cd[0] * (cj + cd[1] * ck)];
                 }
-                let ci = if cz[0] { i / 2 } else { i };
-                xs[idx] += xc[ci + cd[0] * (cj + cd[1] * ck)];
             }
-        }
-    });
+        });
 }
 
 impl Preconditioner for MgPcg {

@@ -217,14 +217,17 @@ where
 {
     let [nx, ny, _] = dims;
     let slab = nx * ny;
-    out.par_chunks_mut(slab).enumerate().for_each(|(k, o)| {
-        for j in 0..ny {
-            let row = j * nx;
-            for i in 0..nx {
-                o[row + i] = g(row + i + k * slab, i, j, k);
+    out.par_chunks_mut(slab)
+        .with_min_len(min_slabs(slab))
+        .enumerate()
+        .for_each(|(k, o)| {
+            for j in 0..ny {
+                let row = j * nx;
+                for i in 0..nx {
+                    o[row + i] = g(row + i + k * slab, i, j, k);
+                }
             }
-        }
-    });
+        });
 }
 
 pub(crate) fn apply(a: Op<'_>, x: &[f64], y: &mut [f64]) {
@@ -244,34 +247,37 @@ pub(crate) fn residual(a: Op<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {
     let [nx, ny, nz] = dims;
     let slab = nx * ny;
     let d6 = a.shift + 6.0 * a.coef;
-    r.par_chunks_mut(slab).enumerate().for_each(|(k, o)| {
-        let base = k * slab;
-        let kin = k > 0 && k + 1 < nz;
-        for j in 0..ny {
-            let row = j * nx;
-            let jin = kin && j > 0 && j + 1 < ny;
-            for i in 0..nx {
-                let idx = base + row + i;
-                let f = a.flags[idx];
-                o[row + i] = if f & INACTIVE != 0 {
-                    0.0
-                } else if f == COUPLED_MASK && jin && i > 0 && i + 1 < nx {
-                    let s = x[idx - 1]
-                        + x[idx + 1]
-                        + x[idx - nx]
-                        + x[idx + nx]
-                        + x[idx - slab]
-                        + x[idx + slab];
-                    b[idx] - (d6 * x[idx] - a.coef * s)
-                } else {
-                    let nb = neighbours(dims, i, j, k, idx);
-                    b[idx]
-                        - ((a.shift + a.coef * diag_count(f)) * x[idx]
-                            - a.coef * neighbour_sum(f, &nb, x))
-                };
+    r.par_chunks_mut(slab)
+        .with_min_len(min_slabs(slab))
+        .enumerate()
+        .for_each(|(k, o)| {
+            let base = k * slab;
+            let kin = k > 0 && k + 1 < nz;
+            for j in 0..ny {
+                let row = j * nx;
+                let jin = kin && j > 0 && j + 1 < ny;
+                for i in 0..nx {
+                    let idx = base + row + i;
+                    let f = a.flags[idx];
+                    o[row + i] = if f & INACTIVE != 0 {
+                        0.0
+                    } else if f == COUPLED_MASK && jin && i > 0 && i + 1 < nx {
+                        let s = x[idx - 1]
+                            + x[idx + 1]
+                            + x[idx - nx]
+                            + x[idx + nx]
+                            + x[idx - slab]
+                            + x[idx + slab];
+                        b[idx] - (d6 * x[idx] - a.coef * s)
+                    } else {
+                        let nb = neighbours(dims, i, j, k, idx);
+                        b[idx]
+                            - ((a.shift + a.coef * diag_count(f)) * x[idx]
+                                - a.coef * neighbour_sum(f, &nb, x))
+                    };
+                }
             }
-        }
-    });
+        });
 }
 
 /// One half sweep of red-black Gauss–Seidel: cells with `(i+j+k) % 2 == colour` are relaxed
@@ -286,42 +292,52 @@ pub(crate) fn relax_colour(a: Op<'_>, b: &[f64], x: &[f64], out: &mut [f64], col
         if d != 0.0 { 1.0 / d } else { 0.0 }
     });
     let full = COUPLED_MASK;
-    out.par_chunks_mut(slab).enumerate().for_each(|(k, o)| {
-        let base = k * slab;
-        o.copy_from_slice(&x[base..base + slab]);
-        let kin = k > 0 && k + 1 < nz;
-        for j in 0..ny {
-            let row = j * nx;
-            let jin = kin && j > 0 && j + 1 < ny;
-            let start = (colour + j + k) & 1;
-            let mut i = start;
-            while i < nx {
-                let idx = base + row + i;
-                let f = a.flags[idx];
-                let v = if f & INACTIVE != 0 {
-                    0.0
-                } else if f == full && jin && i > 0 && i + 1 < nx {
-                    let s = x[idx - 1]
-                        + x[idx + 1]
-                        + x[idx - nx]
-                        + x[idx + nx]
-                        + x[idx - slab]
-                        + x[idx + slab];
-                    (b[idx] + a.coef * s) * inv[6]
-                } else {
-                    let dc = (f & 0x0fff).count_ones() as usize;
-                    if inv[dc] == 0.0 {
-                        x[idx]
+    out.par_chunks_mut(slab)
+        .with_min_len(min_slabs(slab))
+        .enumerate()
+        .for_each(|(k, o)| {
+            let base = k * slab;
+            o.copy_from_slice(&x[base..base + slab]);
+            let kin = k > 0 && k + 1 < nz;
+            for j in 0..ny {
+                let row = j * nx;
+                let jin = kin && j > 0 && j + 1 < ny;
+                let start = (colour + j + k) & 1;
+                let mut i = start;
+                while i < nx {
+                    let idx = base + row + i;
+                    let f = a.flags[idx];
+                    let v = if f & INACTIVE != 0 {
+                        0.0
+                    } else if f == full && jin && i > 0 && i + 1 < nx {
+                        let s = x[idx - 1]
+                            + x[idx + 1]
+                            + x[idx - nx]
+                            + x[idx + nx]
+                            + x[idx - slab]
+                            + x[idx + slab];
+                        (b[idx] + a.coef * s) * inv[6]
                     } else {
-                        let nb = neighbours(dims, i, j, k, idx);
-                        (b[idx] + a.coef * neighbour_sum(f, &nb, x)) * inv[dc]
-                    }
-                };
-                o[row + i] = v;
-                i += 2;
+                        let dc = (f & 0x0fff).count_ones() as usize;
+                        if inv[dc] == 0.0 {
+                            x[idx]
+                        } else {
+                            let nb = neighbours(dims, i, j, k, idx);
+                            (b[idx] + a.coef * neighbour_sum(f, &nb, x)) * inv[dc]
+                        }
+                    };
+                    o[row + i] = v;
+                    i += 2;
+                }
             }
-        }
-    });
+        });
+}
+
+/// Fewest z-slabs per rayon task so that a task holds at least ~16k cells: coarse multigrid
+/// levels then run as one task instead of paying the dispatch cost per tiny slab.
+#[inline]
+pub(crate) fn min_slabs(slab: usize) -> usize {
+    (16384 / slab.max(1)).max(1)
 }
 
 /// Parallel dot product.
