@@ -92,6 +92,11 @@ pub struct CloudAir<'a> {
     pub fluid: &'a StableFluids,
 }
 
+impl CloudAir<'_> {
+    /// Smallest air density handed to the drops (kg/m³).
+    pub const MIN_DENSITY: f64 = 0.1;
+}
+
 impl AirField<f64> for CloudAir<'_> {
     #[inline]
     fn velocity(&self, x: &Vector3<f64>) -> Vector3<f64> {
@@ -101,10 +106,13 @@ impl AirField<f64> for CloudAir<'_> {
             Vector3::zeros()
         }
     }
+    /// Eq. (16) at `x`, kept at or above [`CloudAir::MIN_DENSITY`]: Eq. (16) falls to zero
+    /// and below when the vapour pressure exceeds p/0.378, far past saturation (see
+    /// docs/coupling.md), which only an unphysically dense cloud reaches.
     #[inline]
     fn density(&self, x: &Vector3<f64>) -> Option<f64> {
         if self.fluid.contains(x) {
-            Some(self.fluid.sample_air_density(x))
+            Some(self.fluid.sample_air_density(x).max(Self::MIN_DENSITY))
         } else {
             None
         }
@@ -180,6 +188,7 @@ pub struct StageB {
     origin: CloudOrigin,
     parcels: Vec<Parcel>,
     max_residual: f64,
+    tracers_made: u64,
 }
 
 impl std::fmt::Debug for StageB {
@@ -272,6 +281,7 @@ impl StageB {
             origin: CloudOrigin::default(),
             parcels: Vec::new(),
             max_residual: 0.0,
+            tracers_made: 0,
         })
     }
 
@@ -331,6 +341,11 @@ impl StageB {
         v
     }
 
+    /// Parcels made into tracers so far (the `tracer_tau_fraction` shortcut).
+    pub fn tracers_made(&self) -> u64 {
+        self.tracers_made
+    }
+
     /// Number of drops (parcels) alive.
     pub fn drop_count(&self) -> usize {
         self.drops.len() + self.tracers.len()
@@ -360,6 +375,7 @@ impl StageB {
                     .model
                     .terminal_velocity(p.diameter)
                     .map_err(|e| CouplingError::Droplet(e.to_string()))?;
+                self.tracers_made += 1;
                 self.tracers.push(Tracer {
                     position: p.position,
                     velocity: p.velocity,

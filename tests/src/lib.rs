@@ -39,7 +39,7 @@ pub fn small_scene(name: &str) -> Scene {
     s.run.ply = true;
     s.fig4.basin_zone_height = 1.5;
     s.spray.lifetime = 0.4;
-    s.spray.attenuation = 0.01;
+    s.spray.attenuation = 2.0e-5;
     s
 }
 

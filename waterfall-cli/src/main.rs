@@ -44,7 +44,7 @@ struct RunArgs {
 enum Command {
     /// Run both stages (stream, then spray and cloud) of a scene.
     Run(RunArgs),
-    /// Stage A only: the stream, written to <out>/<scene>/stage_a/record.wfr.
+    /// Stage A only: the stream, written to `<out>/<scene>/stage_a/record.wfr`.
     StageA(RunArgs),
     /// Stage B only: spray and cloud from a recorded stream.
     StageB {
