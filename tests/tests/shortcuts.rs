@@ -59,6 +59,26 @@ fn tracer_drops_and_a_trimmed_grid_change_the_cloud_little() {
     let tracers = stage_b(&t, &dir, "tracers");
     let e_tr = field_error(&full, &tracers);
 
+    // Culling drops outside the grid, on a grid that starts at the lip's centre line (x = 0),
+    // so that the drops of the other half of the lip are born outside it: culled at once, or
+    // integrated in still air outside the grid (they may drift in and become vapour there).
+    let mut half = scene.clone();
+    half.cloud.origin[0] = 0.0;
+    half.cloud.cells[0] = 6;
+    let culled = stage_b(&half, &dir, "half-culled");
+    let mut h2 = half.clone();
+    h2.spray.cull_outside_grid = false;
+    let kept = stage_b(&h2, &dir, "half-kept");
+    let e_c = field_error(&kept, &culled);
+    println!(
+        "culling drops outside the grid: vapour field L1 error {:.3e} %; removed outside the grid: culled model {:.6e} kg, full model {:.6e} kg",
+        100.0 * e_c,
+        culled.ledger().spray_left_grid,
+        kept.ledger().spray_left_grid
+    );
+    assert!(culled.ledger().spray_left_grid > 0.0);
+    assert!(e_c < 0.05, "culling error {e_c}");
+
     // Grid trimmed to the lowest 40 % of its height (the proposed method's cloud stays low).
     let mut g = scene.clone();
     g.cloud.cells[2] = (scene.cloud.cells[2] * 2).div_ceil(5);
