@@ -438,7 +438,7 @@ fn run_folder_is_read_and_rendered_and_bad_files_are_refused() {
     assert_eq!(run.frames.len(), 1);
     assert_eq!(run.frames[0].number, 3);
     assert!(run.label.contains("proposed"));
-    let f = run.load_frame(0).unwrap();
+    let f = run.load_frame(0, 1.0).unwrap();
     assert_eq!(f.particles.len(), 200);
     assert_eq!(f.particles.positions[7], pts[7]);
     assert_eq!(f.particles.classes[2], ParticleClass::Isolated);
@@ -464,6 +464,7 @@ fn run_folder_is_read_and_rendered_and_bad_files_are_refused() {
         every: 1,
         supersample: 1,
         gif: true,
+        particle_scale: 2.0,
         extinction: None,
         compare: Some(dir.clone()),
     })
@@ -479,7 +480,7 @@ fn run_folder_is_read_and_rendered_and_bad_files_are_refused() {
     std::fs::write(&p, &bytes).unwrap();
     let e = Run::open(&dir)
         .unwrap()
-        .load_frame(0)
+        .load_frame(0, 1.0)
         .unwrap_err()
         .to_string();
     assert!(

@@ -239,7 +239,7 @@ pub fn stability(cfg: &Config, out: &Path) -> Result<Outcome, String> {
         ("semi-Lagrangian", Some(AdvectionScheme::SemiLagrangian)),
         ("MacCormack (limited)", Some(AdvectionScheme::MacCormack)),
         ("BFECC (limited)", Some(AdvectionScheme::Bfecc)),
-        ("forward Euler, central differences", None),
+        ("forward Euler, central differences (clipped at 1e12)", None),
     ];
     for (k, (name, scheme)) in schemes.iter().enumerate() {
         let mut pts = Vec::new();

@@ -285,7 +285,7 @@ where
         })
         .x_label_formatter(&|v| fmt_tick(*v, lx, sx))
         .y_label_formatter(&|v| fmt_tick(*v, ly, sy))
-        .light_line_style(RGBColor(235, 235, 235))
+        .light_line_style(WHITE)
         .draw()
         .map_err(|e| e.to_string())?;
     for (s, p) in c.series.iter().zip(&pts) {
@@ -358,7 +358,28 @@ pub fn draw(path: &Path, size: (u32, u32), charts: &[Chart], cols: usize) -> Res
     }
     root.present()
         .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(())
+    drop(root);
+    recompress(path)
+}
+
+/// Re-encodes a PNG with the best compression (charts are committed; keep them small).
+pub fn recompress(path: &Path) -> Result<(), String> {
+    use image::ImageEncoder;
+    let err = |e: String| format!("{}: {e}", path.display());
+    let img = image::open(path).map_err(|e| err(e.to_string()))?.to_rgb8();
+    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    image::codecs::png::PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        image::codecs::png::CompressionType::Best,
+        image::codecs::png::FilterType::Adaptive,
+    )
+    .write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| err(e.to_string()))
 }
 
 #[cfg(test)]

@@ -107,6 +107,10 @@ pub struct RenderArgs {
     /// Also write an animated GIF preview `preview.gif` into the output folder.
     #[arg(long)]
     pub gif: bool,
+    /// Drawn radius of a stream particle in units of half its spacing (spray drops: a quarter
+    /// of it).
+    #[arg(long, default_value_t = 2.0)]
+    pub particle_scale: f64,
     /// Mass extinction coefficient of the cloud, m²/kg (default: normalised per frame).
     #[arg(long)]
     pub extinction: Option<f64>,
@@ -123,6 +127,13 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
 }
 
 fn run_inner(args: &RenderArgs) -> Result<(), RenderError> {
+    if !(args.particle_scale.is_finite() && args.particle_scale > 0.0) {
+        return Err(RenderError::Invalid {
+            field: "--particle-scale",
+            value: args.particle_scale.to_string(),
+            allowed: "> 0".into(),
+        });
+    }
     if args.every == 0 {
         return Err(RenderError::Invalid {
             field: "--every",
@@ -160,7 +171,7 @@ fn run_inner(args: &RenderArgs) -> Result<(), RenderError> {
     let mut previews = Vec::new();
     let indices: Vec<usize> = (0..run.frames.len()).step_by(args.every).collect();
     for (n, &i) in indices.iter().enumerate() {
-        let frame = run.load_frame(i)?;
+        let frame = run.load_frame(i, args.particle_scale)?;
         let img = render(&camera, &run.environment, &frame, &settings)?.to_rgb8();
         let number = run.frames[i].number;
         let path = out.join(format!("frame_{number:06}.png"));
@@ -168,7 +179,7 @@ fn run_inner(args: &RenderArgs) -> Result<(), RenderError> {
         if let Some(o) = &other
             && let Some(j) = o.frames.iter().position(|f| f.number == number)
         {
-            let f2 = o.load_frame(j)?;
+            let f2 = o.load_frame(j, args.particle_scale)?;
             let img2 = render(&camera, &o.environment, &f2, &settings)?.to_rgb8();
             let a = format!("{}  t = {:.2} s", run.label, frame.time);
             let b = format!("{}  t = {:.2} s", o.label, f2.time);
@@ -186,11 +197,15 @@ fn run_inner(args: &RenderArgs) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// Writes an 8-bit image as PNG.
+/// Writes an 8-bit image as PNG (best compression).
 pub fn save(img: &image::RgbImage, path: &Path) -> Result<(), RenderError> {
     img.save(path).map_err(|e| RenderError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
+    })?;
+    crate::charts::plot::recompress(path).map_err(|message| RenderError::Io {
+        path: path.to_path_buf(),
+        message,
     })
 }
 

@@ -306,10 +306,11 @@ fn background(cam: &CameraFrame, env: &Environment, settings: &RenderSettings) -
                         normal = n;
                     }
                 }
+                let p = add(cam.eye, scale(d, best_t.min(1e12)));
                 let c = match best {
                     Hit::Sky => sky(env, d),
-                    Hit::Ground => shade_surface(env, Material::Ground, env.up, d),
-                    Hit::Box(bi) => shade_surface(env, env.boxes[bi].material, normal, d),
+                    Hit::Ground => shade_surface(env, Material::Ground, env.up, d, p),
+                    Hit::Box(bi) => shade_surface(env, env.boxes[bi].material, normal, d, p),
                     Hit::Particle(_) => unreachable!(),
                 };
                 row[x] = if best == Hit::Sky {
@@ -335,15 +336,50 @@ fn background(cam: &CameraFrame, env: &Environment, settings: &RenderSettings) -
     }
 }
 
-fn shade_surface(env: &Environment, m: Material, n: V3, d: V3) -> [f32; 3] {
-    let base = m.colour();
+/// Smooth value noise in [0, 1] (trilinear blend of hashed lattice values), m⁻¹ frequency 1.
+fn value_noise(p: V3) -> f32 {
+    let hash = |i: i64, j: i64, k: i64| -> f32 {
+        let mut h =
+            (i.wrapping_mul(73856093) ^ j.wrapping_mul(19349663) ^ k.wrapping_mul(83492791)) as u64;
+        h ^= h >> 13;
+        h = h.wrapping_mul(0x5bd1e995);
+        h ^= h >> 15;
+        (h & 0xffff) as f32 / 65535.0
+    };
+    let f = [p[0].floor(), p[1].floor(), p[2].floor()];
+    let t = [
+        (p[0] - f[0]) as f32,
+        (p[1] - f[1]) as f32,
+        (p[2] - f[2]) as f32,
+    ];
+    let s = |x: f32| x * x * (3.0 - 2.0 * x);
+    let (i, j, k) = (f[0] as i64, f[1] as i64, f[2] as i64);
+    let mut acc = 0.0;
+    for (dk, wk) in [(0, 1.0 - s(t[2])), (1, s(t[2]))] {
+        for (dj, wj) in [(0, 1.0 - s(t[1])), (1, s(t[1]))] {
+            for (di, wi) in [(0, 1.0 - s(t[0])), (1, s(t[0]))] {
+                acc += wi * wj * wk * hash(i + di, j + dj, k + dk);
+            }
+        }
+    }
+    acc
+}
+
+fn shade_surface(env: &Environment, m: Material, n: V3, d: V3, p: V3) -> [f32; 3] {
+    let mut base = m.colour();
+    if m != Material::Water && p.iter().all(|c| c.is_finite()) {
+        // Two octaves of value noise (scales of 8 m and 2 m) so rock and grass are not flat.
+        let v = 0.65 * value_noise(scale(p, 0.125)) + 0.35 * value_noise(scale(p, 0.5));
+        let f = 0.7 + 0.6 * v;
+        base = [base[0] * f, base[1] * f, base[2] * f];
+    }
     let lambert = dot(n, env.sun).max(0.0) as f32;
     let lit = 0.35 + 0.65 * lambert;
     let c = [base[0] * lit, base[1] * lit, base[2] * lit];
     if m == Material::Water {
         // Schlick's Fresnel term: grazing views reflect the sky.
         let cos = (-dot(d, n)).clamp(0.0, 1.0) as f32;
-        let f = 0.02 + 0.98 * (1.0 - cos).powi(5);
+        let f = 0.02 + 0.3 * (1.0 - cos).powi(5);
         let reflected = sub(d, scale(n, 2.0 * dot(d, n)));
         mix(c, sky(env, reflected), f)
     } else {

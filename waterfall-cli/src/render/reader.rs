@@ -82,10 +82,10 @@ impl Geometry {
         let zb = self.surface_height;
         let h = self.fall_height;
         Camera {
-            position: [0.9 * h, 1.5 * h, zb + 0.35 * h],
-            look_at: [0.0, 0.12 * h, zb + 0.42 * h],
+            position: [0.75 * h, 1.55 * h, zb + 0.45 * h],
+            look_at: [0.0, 0.05 * h, zb + 0.42 * h],
             up: [0.0, 0.0, 1.0],
-            fov_deg: 50.0,
+            fov_deg: 40.0,
             width: 960,
             height: 540,
         }
@@ -182,15 +182,16 @@ impl Run {
         })
     }
 
-    /// Loads frame `i` of [`Run::frames`]: stream particles drawn at 0.6 Δx, spray drops at
-    /// 0.3 Δx (far larger than their true size, so that they are visible), and the cloud.
-    pub fn load_frame(&self, i: usize) -> Result<Frame, RenderError> {
+    /// Loads frame `i` of [`Run::frames`] with stream particles drawn at radius
+    /// `particle_scale` × Δx/2 and spray drops at a quarter of that (far larger than their
+    /// true size, so that they are visible), and the cloud.
+    pub fn load_frame(&self, i: usize, particle_scale: f64) -> Result<Frame, RenderError> {
         let f = self.frames.get(i).ok_or_else(|| RenderError::Invalid {
             field: "frame index",
             value: i.to_string(),
             allowed: format!("0..{}", self.frames.len()),
         })?;
-        let dx = self.geometry.particle_spacing;
+        let dx = self.geometry.particle_spacing * particle_scale;
         let mut particles = Particles::default();
         if let Some(p) = &f.stream {
             let v = Vtk::read(p)?;
@@ -202,13 +203,13 @@ impl Run {
                     .and_then(|c| c.get(k))
                     .and_then(|&c| ParticleClass::from_code(c.round() as u8))
                     .unwrap_or(ParticleClass::Main);
-                particles.push(*x, c, 0.6 * dx);
+                particles.push(*x, c, 0.5 * dx);
             }
         }
         if let Some(p) = &f.spray {
             let v = Vtk::read(p)?;
             for x in v.points()? {
-                particles.push(x, ParticleClass::Spray, 0.3 * dx);
+                particles.push(x, ParticleClass::Spray, 0.125 * dx);
             }
         }
         let cloud = match &f.cloud {

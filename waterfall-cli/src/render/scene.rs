@@ -270,8 +270,8 @@ impl Material {
     pub fn colour(self) -> [f32; 3] {
         match self {
             Material::Water => [0.06, 0.20, 0.30],
-            Material::Rock => [0.36, 0.33, 0.30],
-            Material::Ground => [0.22, 0.30, 0.16],
+            Material::Rock => [0.11, 0.10, 0.085],
+            Material::Ground => [0.09, 0.14, 0.06],
         }
     }
 }
