@@ -1,11 +1,19 @@
-//! CPU time per Stable Fluids step (process user+system time, robust on a shared machine).
+//! CPU time per Stable Fluids step (on-CPU time of all threads, robust on a shared machine).
 //! `RAYON_NUM_THREADS=1 cargo run --release -p waterfall-stable-fluids --example step_timing -- 80 mg` (`gs`, `mic`, `mg`).
 use waterfall_stable_fluids::{nalgebra::Vector3, *};
 
+/// CPU time of the whole process (s): the sum over its threads of the on-CPU nanoseconds in
+/// `/proc/self/task/*/schedstat` (nanosecond resolution, not the 10 ms clock ticks of
+/// `/proc/self/stat`).
 fn cpu() -> f64 {
-    let s = std::fs::read_to_string("/proc/self/stat").unwrap();
-    let f: Vec<&str> = s.rsplit(')').next().unwrap().split_whitespace().collect();
-    (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / 100.0
+    let mut ns = 0u64;
+    for t in std::fs::read_dir("/proc/self/task").unwrap() {
+        let p = t.unwrap().path().join("schedstat");
+        if let Ok(s) = std::fs::read_to_string(p) {
+            ns += s.split_whitespace().next().unwrap().parse::<u64>().unwrap();
+        }
+    }
+    ns as f64 * 1e-9
 }
 
 fn main() {

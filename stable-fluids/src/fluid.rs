@@ -321,6 +321,15 @@ pub struct StepTimings {
     pub scalars: f64,
 }
 
+/// A cached implicit-diffusion operator with its solvers (multigrid CG, diagonal CG, in-place
+/// Gauss–Seidel for `ν Δt / h² < 0.01`).
+type DiffusionSolvers = (
+    Stencil,
+    crate::solvers::MgPcg,
+    crate::solvers::JacobiCg,
+    crate::solvers::InPlaceGaussSeidel,
+);
+
 /// The spray-cloud solver: state (velocity, pressure, vapour, temperature, age) on a MAC grid.
 pub struct StableFluids {
     cfg: FluidConfig,
@@ -332,7 +341,10 @@ pub struct StableFluids {
     stencil: Stencil,
     solver: Box<dyn LinearSolver>,
     /// Cached implicit-diffusion operators and solvers: u, v, w faces and cells.
-    diffusion: [Option<(Stencil, crate::solvers::MgPcg, crate::solvers::JacobiCg)>; 4],
+    diffusion: [Option<DiffusionSolvers>; 4],
+    /// Scratch of the velocity diffusion solves: right-hand side and solution.
+    diff_b: Vec<f64>,
+    diff_x: Vec<f64>,
     vapour: Field,
     age_mass: Field,
     temperature: Field,
@@ -378,6 +390,8 @@ impl StableFluids {
             time: 0.0,
             vel_old: MacVelocity::new(dims, periodic),
             scratch: Vec::new(),
+            diff_b: Vec::new(),
+            diff_x: Vec::new(),
             rhs: vec![0.0; n],
             cfg,
         };
@@ -976,10 +990,7 @@ impl StableFluids {
     /// The diffusion operator of face component `a` (0–2) or of the cells (3), built once per
     /// mask. Face grids drop the duplicate last face of a periodic axis; fixed faces (walls,
     /// solids, inflow) are inactive, i.e. zero-gradient for their neighbours.
-    fn diffusion_operator(
-        &mut self,
-        a: usize,
-    ) -> &mut (Stencil, crate::solvers::MgPcg, crate::solvers::JacobiCg) {
+    fn diffusion_operator(&mut self, a: usize) -> &mut DiffusionSolvers {
         if self.diffusion[a].is_none() {
             let d = self.cfg.grid.dims;
             let st = if a == 3 {
@@ -1009,6 +1020,7 @@ impl StableFluids {
                 st,
                 crate::solvers::MgPcg::default(),
                 crate::solvers::JacobiCg::default(),
+                crate::solvers::InPlaceGaussSeidel::default(),
             ));
         }
         self.diffusion[a].as_mut().expect("built above")
@@ -1025,21 +1037,23 @@ impl StableFluids {
             let cd = self.diffusion_operator(a).0.dims;
             let comp = self.vel.component(a);
             let cn = cd[0] * cd[1] * cd[2];
-            let mut gather = vec![0.0; cn];
+            let mut gather = std::mem::take(&mut self.diff_b);
+            let mut x = std::mem::take(&mut self.diff_x);
+            gather.resize(cn, 0.0);
+            x.resize(cn, 0.0);
             for k in 0..cd[2] {
                 for j in 0..cd[1] {
                     let (src, dst) = (comp.index(0, j, k), cd[0] * (j + cd[1] * k));
                     gather[dst..dst + cd[0]].copy_from_slice(&comp.data[src..src + cd[0]]);
                 }
             }
-            let mut x = gather.clone();
-            let (st, solver, jacobi) = self.diffusion_operator(a);
+            x.copy_from_slice(&gather);
+            let (st, solver, jacobi, gs_in_place) = self.diffusion_operator(a);
             st.coef = coef;
             let gs = if coef < 0.01 {
                 // I + cL with c ≪ 1: each Gauss–Seidel sweep cuts the error by about (6c)²,
                 // two sweeps usually reach the tolerance
-                let g =
-                    crate::solvers::GaussSeidel { sweeps: 2 }.solve(st, &gather, &mut x, 1e-10, 0);
+                let g = gs_in_place.solve(st, &mut gather, &mut x, 2, 1e-10);
                 (g.relative_residual <= 1e-10).then_some(g)
             } else {
                 None
@@ -1069,6 +1083,8 @@ impl StableFluids {
                 }
             }
             self.diffusion[a].as_mut().expect("built").0.flags = flags;
+            self.diff_b = gather;
+            self.diff_x = x;
         }
         self.enforce_velocity_bc();
         worst
@@ -1085,7 +1101,7 @@ impl StableFluids {
             _ => self.temperature.data.clone(),
         };
         let mut x = b.clone();
-        let (st, solver, jacobi) = self.diffusion_operator(3);
+        let (st, solver, jacobi, _) = self.diffusion_operator(3);
         st.coef = coef;
         if coef < 0.05 {
             jacobi.solve(st, &b, &mut x, 1e-12, 500);

@@ -73,6 +73,7 @@ pub mod error;
 pub mod fluid;
 pub mod grid;
 pub mod moist_air;
+mod multigrid;
 pub mod solvers;
 pub mod stencil;
 

@@ -13,9 +13,11 @@
 
 use rayon::prelude::*;
 
+use crate::multigrid::{
+    Level, Real, coarsen_flags, prolong_add, remove_mean_small, residual_restrict,
+};
 use crate::stencil::{
-    COUPLED_MASK, DIRICHLET_SHIFT, INACTIVE, Op, Stencil, apply, diag_count, dot, relax_colour,
-    remove_mean, residual,
+    INACTIVE, Op, Stencil, apply, apply_dot, diag_count, dot, relax_colour, remove_mean,
 };
 
 /// What a solve did.
@@ -145,6 +147,64 @@ impl LinearSolver for GaussSeidel {
     }
 }
 
+/// [`GaussSeidel`] run in place on persistent buffers: the same sweeps, result (bit for bit)
+/// and statistics, without the per-solve copies and allocations (the implicit diffusion
+/// solves of every step).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct InPlaceGaussSeidel {
+    generation: u64,
+    level: Option<Level<f64>>,
+    r: Vec<f64>,
+}
+
+impl InPlaceGaussSeidel {
+    /// `sweeps` red-black sweeps on `x` for `A x = b`; the inactive entries of `b` are set
+    /// to 0 (as [`GaussSeidel`] does on its copy).
+    pub(crate) fn solve(
+        &mut self,
+        a: &Stencil,
+        b: &mut Vec<f64>,
+        x: &mut Vec<f64>,
+        sweeps: usize,
+        tolerance: f64,
+    ) -> SolveStats {
+        if self.level.is_none() || self.generation != a.generation {
+            self.level = Some(Level::new(a.dims, a.flags.clone(), 1.0, a.periodic));
+            self.generation = a.generation;
+        }
+        let lev = self.level.as_mut().expect("built above");
+        for (v, f) in b.iter_mut().zip(&a.flags) {
+            if f & INACTIVE != 0 {
+                *v = 0.0;
+            }
+        }
+        if a.singular {
+            remove_mean(&a.flags, b);
+        }
+        std::mem::swap(&mut lev.b, b);
+        std::mem::swap(&mut lev.x, x);
+        self.r.resize(lev.x.len(), 0.0);
+        let bnorm = norm(&lev.b);
+        let r0 = relative_residual(a, &lev.b, &lev.x, &mut self.r, bnorm);
+        for _ in 0..sweeps {
+            lev.relax(a.shift, a.coef, 0);
+            lev.relax(a.shift, a.coef, 1);
+        }
+        if a.singular {
+            remove_mean(&a.flags, &mut lev.x);
+        }
+        let r = relative_residual(a, &lev.b, &lev.x, &mut self.r, bnorm);
+        std::mem::swap(&mut lev.b, b);
+        std::mem::swap(&mut lev.x, x);
+        SolveStats {
+            iterations: sweeps,
+            initial_relative_residual: r0,
+            relative_residual: r,
+            converged: r <= tolerance,
+        }
+    }
+}
+
 /// Vectors reused by [`pcg`] from one solve to the next (no page faults from fresh large
 /// allocations every step).
 #[derive(Debug, Clone, Default)]
@@ -233,8 +293,7 @@ fn pcg<P: Preconditioner>(
         let mut rz = dot(r, z);
         while it < max_iterations {
             it += 1;
-            a.apply(p, q);
-            let pq = dot(p, q);
+            let pq = apply_dot(a.op(), p, q);
             if pq <= 0.0 || !pq.is_finite() {
                 break;
             }
@@ -503,261 +562,136 @@ impl LinearSolver for MicCg {
     }
 }
 
-/// One level of the multigrid hierarchy.
-#[derive(Debug, Clone)]
-struct Level {
-    dims: [usize; 3],
-    flags: Vec<u16>,
-    /// Coupling scale relative to the finest level: `4^-l` (h doubles per level).
-    scale: f64,
-    /// Coarsened axes (for the restriction weight and the child pattern).
-    coarsened: [bool; 3],
-    x: Vec<f64>,
-    b: Vec<f64>,
-    r: Vec<f64>,
-    tmp: Vec<f64>,
-}
-
-impl Level {
-    fn new(dims: [usize; 3], flags: Vec<u16>, scale: f64) -> Self {
-        let n = dims[0] * dims[1] * dims[2];
-        Self {
-            dims,
-            flags,
-            scale,
-            coarsened: [false; 3],
-            x: vec![0.0; n],
-            b: vec![0.0; n],
-            r: vec![0.0; n],
-            tmp: vec![0.0; n],
-        }
-    }
-
-    fn sweep(&mut self, shift: f64, coef: f64, order: [usize; 2]) {
-        for c in order {
-            let op = Op {
-                dims: self.dims,
-                flags: &self.flags,
-                shift,
-                coef: coef * self.scale,
-            };
-            relax_colour(op, &self.b, &self.x, &mut self.tmp, c);
-            std::mem::swap(&mut self.x, &mut self.tmp);
-        }
-    }
-}
-
-/// Build the next coarser level, or `None` when the level is small enough to be the coarsest.
-fn coarsen(fine: &Level, periodic: [bool; 3]) -> Option<Level> {
-    let n = fine.dims;
-    let cells = n[0] * n[1] * n[2];
-    if cells <= 512 || n.iter().all(|&m| m <= 4) {
-        return None;
-    }
-    for a in 0..3 {
-        if periodic[a] && n[a] > 1 && n[a] % 2 == 1 {
-            return None;
-        }
-    }
-    let coarsened = [0, 1, 2].map(|a| n[a] > 1);
-    let c = [0, 1, 2].map(|a| if coarsened[a] { n[a].div_ceil(2) } else { 1 });
-    let [cx, cy, cz] = c;
-    let mut active = vec![false; cx * cy * cz];
-    let mut dir_bits = vec![0u16; cx * cy * cz];
-    for k in 0..n[2] {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                let f = fine.flags[i + n[0] * (j + n[1] * k)];
-                if f & INACTIVE != 0 {
-                    continue;
-                }
-                let ci = if coarsened[0] { i / 2 } else { i };
-                let cj = if coarsened[1] { j / 2 } else { j };
-                let ck = if coarsened[2] { k / 2 } else { k };
-                let id = ci + cx * (cj + cy * ck);
-                active[id] = true;
-                dir_bits[id] |= (f >> DIRICHLET_SHIFT) & 0x3f;
-            }
-        }
-    }
-    let mut flags = vec![0u16; cx * cy * cz];
-    for k in 0..cz {
-        for j in 0..cy {
-            for i in 0..cx {
-                let id = i + cx * (j + cy * k);
-                if !active[id] {
-                    flags[id] = INACTIVE;
-                    continue;
-                }
-                let cc = [i, j, k];
-                let mut f = dir_bits[id] << DIRICHLET_SHIFT;
-                for a in 0..3 {
-                    for side in 0..2 {
-                        let d = 2 * a + side;
-                        let m = c[a];
-                        let at_edge = if side == 0 {
-                            cc[a] == 0
-                        } else {
-                            cc[a] + 1 == m
-                        };
-                        if (at_edge && !periodic[a]) || m == 1 {
-                            continue;
-                        }
-                        let mut nb = cc;
-                        nb[a] = if side == 0 {
-                            (cc[a] + m - 1) % m
-                        } else {
-                            (cc[a] + 1) % m
-                        };
-                        if active[nb[0] + cx * (nb[1] + cy * nb[2])] {
-                            f |= 1 << d;
-                        }
-                    }
-                }
-                flags[id] = f & (COUPLED_MASK | (0x3f << DIRICHLET_SHIFT));
-            }
-        }
-    }
-    let mut l = Level::new(c, flags, fine.scale * 0.25);
-    l.coarsened = coarsened;
-    Some(l)
+/// The levels of one hierarchy, in `f32` (a preconditioner for tolerances ≥ 1e-9) or `f64`.
+#[derive(Debug, Clone, Default)]
+enum Hierarchy {
+    #[default]
+    Empty,
+    Single(Vec<Level<f32>>),
+    Double(Vec<Level<f64>>),
 }
 
 /// Conjugate gradient preconditioned by a geometric multigrid V-cycle.
+///
+/// For tolerances ≥ 1e-9 the hierarchy is stored in `f32` (the V-cycle is only a
+/// preconditioner: CG runs in `f64` and the residual it reports is recomputed in `f64`);
+/// tighter tolerances (the implicit diffusion solves) use an `f64` hierarchy.
 #[derive(Debug, Clone, Default)]
 pub struct MgPcg {
     generation: u64,
-    levels: Vec<Level>,
-    /// Red-black sweeps before and after the coarse correction on each level (0 = default 1).
+    levels: Hierarchy,
+    /// Red-black sweeps before and after the coarse correction on each level (0 = default 2).
     pub smoothing: usize,
-    /// Symmetric sweep pairs on the coarsest level (default 40).
+    /// Symmetric sweep pairs on the coarsest level (0 = default 40).
     pub coarse_sweeps: usize,
     shift: f64,
     coef: f64,
     singular: bool,
-    periodic: [bool; 3],
+    single: bool,
     ws: Workspace,
 }
+
+/// Tolerances at or above this use the `f32` hierarchy.
+const SINGLE_PRECISION_TOLERANCE: f64 = 1e-9;
 
 impl MgPcg {
     /// Number of levels of the current hierarchy (0 before the first solve).
     pub fn levels(&self) -> usize {
-        self.levels.len()
+        match &self.levels {
+            Hierarchy::Empty => 0,
+            Hierarchy::Single(l) => l.len(),
+            Hierarchy::Double(l) => l.len(),
+        }
     }
+}
 
-    fn vcycle(&mut self, l: usize) {
-        let (shift, coef) = (self.shift, self.coef);
-        let nu = if self.smoothing == 0 {
-            2
-        } else {
-            self.smoothing
-        };
-        if l + 1 == self.levels.len() {
-            let sweeps = if self.coarse_sweeps == 0 {
-                40
-            } else {
-                self.coarse_sweeps
-            };
-            let lev = &mut self.levels[l];
-            lev.x.iter_mut().for_each(|v| *v = 0.0);
-            for _ in 0..sweeps {
-                lev.sweep(shift, coef, [0, 1]);
-            }
-            for _ in 0..sweeps {
-                lev.sweep(shift, coef, [1, 0]);
-            }
-            if self.singular {
-                remove_mean(&lev.flags, &mut lev.x);
-            }
-            return;
+/// One V-cycle on `levels[l..]` for the right-hand side in `levels[l].b`; result in `levels[l].x`.
+fn vcycle<T: Real>(
+    levels: &mut [Level<T>],
+    l: usize,
+    shift: f64,
+    coef: f64,
+    nu: usize,
+    coarse_sweeps: usize,
+    singular: bool,
+) {
+    if l + 1 == levels.len() {
+        let lev = &mut levels[l];
+        lev.x.iter_mut().for_each(|v| *v = T::default());
+        for _ in 0..coarse_sweeps {
+            lev.relax(shift, coef, 0);
+            lev.relax(shift, coef, 1);
         }
-        {
-            let lev = &mut self.levels[l];
-            lev.x.iter_mut().for_each(|v| *v = 0.0);
-            for _ in 0..nu {
-                lev.sweep(shift, coef, [0, 1]);
-            }
-            let op = Op {
-                dims: lev.dims,
-                flags: &lev.flags,
-                shift,
-                coef: coef * lev.scale,
-            };
-            residual(op, &lev.b, &lev.x, &mut lev.r);
+        for _ in 0..coarse_sweeps {
+            lev.relax(shift, coef, 1);
+            lev.relax(shift, coef, 0);
         }
-        {
-            let (f, c) = self.levels.split_at_mut(l + 1);
-            let (fine, coarse) = (&f[l], &mut c[0]);
-            restrict(fine, coarse);
+        if singular {
+            remove_mean_small(&lev.flags, &mut lev.x);
         }
-        self.vcycle(l + 1);
-        {
-            let (f, c) = self.levels.split_at_mut(l + 1);
-            prolong_add(&c[0], &mut f[l]);
-        }
-        let lev = &mut self.levels[l];
+        return;
+    }
+    {
+        let lev = &mut levels[l];
+        lev.x.iter_mut().for_each(|v| *v = T::default());
         for _ in 0..nu {
-            lev.sweep(shift, coef, [1, 0]);
+            lev.relax(shift, coef, 0);
+            lev.relax(shift, coef, 1);
         }
+    }
+    {
+        let (f, c) = levels.split_at_mut(l + 1);
+        residual_restrict(&f[l], &mut c[0], shift, coef);
+    }
+    vcycle(levels, l + 1, shift, coef, nu, coarse_sweeps, singular);
+    {
+        let (f, c) = levels.split_at_mut(l + 1);
+        prolong_add(&c[0], &mut f[l]);
+    }
+    let lev = &mut levels[l];
+    for _ in 0..nu {
+        lev.relax(shift, coef, 1);
+        lev.relax(shift, coef, 0);
     }
 }
 
-/// `coarse.b = (1/children) Σ fine.r` over each coarse cell's children.
-fn restrict(fine: &Level, coarse: &mut Level) {
-    let cz = coarse.coarsened;
-    let nchild = cz.iter().filter(|&&c| c).count();
-    let w = 1.0 / (1usize << nchild) as f64;
-    let fd = fine.dims;
-    let cdims = coarse.dims;
-    let r = &fine.r;
-    let cflags = &coarse.flags;
-    crate::stencil::par_cells(cdims, &mut coarse.b, |id, i, j, k| {
-        if cflags[id] & INACTIVE != 0 {
-            return 0.0;
-        }
-        let mut s = 0.0;
-        let rng = |c: usize, a: usize| {
-            if cz[a] {
-                (2 * c)..(2 * c + 2).min(fd[a])
-            } else {
-                c..c + 1
-            }
+fn build_levels<T: Real>(a: &Stencil) -> Vec<Level<T>> {
+    let mut levels = vec![Level::new(a.dims, a.flags.clone(), 1.0, a.periodic)];
+    loop {
+        let last = levels.last().expect("non-empty");
+        let Some((dims, flags, coarsened)) = coarsen_flags(last.dims, &last.flags, a.periodic)
+        else {
+            break;
         };
-        for fk in rng(k, 2) {
-            for fj in rng(j, 1) {
-                for fi in rng(i, 0) {
-                    s += r[fi + fd[0] * (fj + fd[1] * fk)];
-                }
-            }
-        }
-        s * w
-    });
+        let mut l = Level::new(dims, flags, last.scale * 0.25, a.periodic);
+        l.coarsened = coarsened;
+        levels.push(l);
+    }
+    levels
 }
 
-/// `fine.x += P coarse.x` (piecewise-constant prolongation).
-fn prolong_add(coarse: &Level, fine: &mut Level) {
-    let cz = coarse.coarsened;
-    let cd = coarse.dims;
-    let xc = &coarse.x;
-    let flags = &fine.flags;
-    let dims = fine.dims;
-    let slab = dims[0] * dims[1];
-    fine.x
-        .par_chunks_mut(slab)
-        .with_min_len(crate::stencil::min_slabs(slab))
-        .enumerate()
-        .for_each(|(k, xs)| {
-            let ck = if cz[2] { k / 2 } else { k };
-            for j in 0..dims[1] {
-                let cj = if cz[1] { j / 2 } else { j };
-                for i in 0..dims[0] {
-                    let idx = i + dims[0] * j;
-                    if flags[idx + k * slab] & INACTIVE != 0 {
-                        continue;
-                    }
-                    let ci = if cz[0] { i / 2 } else { i };
-                    xs[idx] += xc[ci + cd[0] * (cj + cd[1] * ck)];
-                }
+fn precondition<T: Real>(
+    levels: &mut [Level<T>],
+    r: &[f64],
+    z: &mut [f64],
+    params: (f64, f64, usize, usize, bool),
+) {
+    let (shift, coef, nu, cs, singular) = params;
+    levels[0]
+        .b
+        .par_chunks_mut(8192)
+        .zip(r.par_chunks(8192))
+        .for_each(|(d, s)| {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = T::from_f64(*s);
+            }
+        });
+    vcycle(levels, 0, shift, coef, nu, cs, singular);
+    z.par_chunks_mut(8192)
+        .zip(levels[0].x.par_chunks(8192))
+        .for_each(|(d, s)| {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = s.to_f64();
             }
         });
 }
@@ -767,22 +701,39 @@ impl Preconditioner for MgPcg {
         self.shift = a.shift;
         self.coef = a.coef;
         self.singular = a.singular;
-        if self.generation == a.generation && !self.levels.is_empty() {
+        let matches = match &self.levels {
+            Hierarchy::Empty => false,
+            Hierarchy::Single(_) => self.single,
+            Hierarchy::Double(_) => !self.single,
+        };
+        if self.generation == a.generation && matches {
             return;
         }
-        self.periodic = a.periodic;
-        let mut levels = vec![Level::new(a.dims, a.flags.clone(), 1.0)];
-        while let Some(c) = coarsen(levels.last().expect("non-empty"), a.periodic) {
-            levels.push(c);
-        }
-        self.levels = levels;
+        self.levels = if self.single {
+            Hierarchy::Single(build_levels(a))
+        } else {
+            Hierarchy::Double(build_levels(a))
+        };
         self.generation = a.generation;
     }
 
     fn apply(&mut self, _a: &Stencil, r: &[f64], z: &mut [f64]) {
-        self.levels[0].b.copy_from_slice(r);
-        self.vcycle(0);
-        z.copy_from_slice(&self.levels[0].x);
+        let nu = if self.smoothing == 0 {
+            2
+        } else {
+            self.smoothing
+        };
+        let cs = if self.coarse_sweeps == 0 {
+            40
+        } else {
+            self.coarse_sweeps
+        };
+        let params = (self.shift, self.coef, nu, cs, self.singular);
+        match &mut self.levels {
+            Hierarchy::Empty => z.copy_from_slice(r),
+            Hierarchy::Single(l) => precondition(l, r, z, params),
+            Hierarchy::Double(l) => precondition(l, r, z, params),
+        }
     }
 }
 
@@ -799,6 +750,7 @@ impl LinearSolver for MgPcg {
         tolerance: f64,
         max_iterations: usize,
     ) -> SolveStats {
+        self.single = tolerance >= SINGLE_PRECISION_TOLERANCE;
         let mut ws = std::mem::take(&mut self.ws);
         let s = pcg(self, &mut ws, a, b, x, tolerance, max_iterations);
         self.ws = ws;

@@ -242,6 +242,50 @@ pub(crate) fn apply(a: Op<'_>, x: &[f64], y: &mut [f64]) {
     });
 }
 
+/// `y = A x` and `x · y` in one pass (the CG step `q = A p`, `p · q`), with the 7-point fast
+/// path for interior cells that couple to all six neighbours.
+pub(crate) fn apply_dot(a: Op<'_>, x: &[f64], y: &mut [f64]) -> f64 {
+    let dims = a.dims;
+    let [nx, ny, nz] = dims;
+    let slab = nx * ny;
+    let d6 = a.shift + 6.0 * a.coef;
+    y.par_chunks_mut(slab)
+        .with_min_len(min_slabs(slab))
+        .enumerate()
+        .map(|(k, o)| {
+            let base = k * slab;
+            let kin = k > 0 && k + 1 < nz;
+            let mut acc = 0.0;
+            for j in 0..ny {
+                let row = j * nx;
+                let jin = kin && j > 0 && j + 1 < ny;
+                for i in 0..nx {
+                    let idx = base + row + i;
+                    let f = a.flags[idx];
+                    let v = if f & INACTIVE != 0 {
+                        0.0
+                    } else if f == COUPLED_MASK && jin && i > 0 && i + 1 < nx {
+                        let s = x[idx - 1]
+                            + x[idx + 1]
+                            + x[idx - nx]
+                            + x[idx + nx]
+                            + x[idx - slab]
+                            + x[idx + slab];
+                        d6 * x[idx] - a.coef * s
+                    } else {
+                        let nb = neighbours(dims, i, j, k, idx);
+                        (a.shift + a.coef * diag_count(f)) * x[idx]
+                            - a.coef * neighbour_sum(f, &nb, x)
+                    };
+                    o[row + i] = v;
+                    acc += v * x[idx];
+                }
+            }
+            acc
+        })
+        .sum()
+}
+
 pub(crate) fn residual(a: Op<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {
     let dims = a.dims;
     let [nx, ny, nz] = dims;
