@@ -82,6 +82,8 @@ pub(crate) fn sl_pass(
     let slab = n[0] * n[1];
     // samples of a face component sit exactly on faces of the velocity grid
     let face_axis = (0..3).find(|&a| vel.component(a).n == n && vel.component(a).offset == off);
+    // cells of the velocity grid along each axis
+    let cells = [vel.v.n[0], vel.u.n[1], vel.u.n[2]];
     let body = |k: usize, out: &mut [f64], lo: Option<&mut [f64]>, hi: Option<&mut [f64]>| {
         if k < region.lo[2] || k >= region.hi[2] {
             return;
@@ -91,7 +93,14 @@ pub(crate) fn sl_pass(
             for i in region.lo[0]..region.hi[0] {
                 let s = [i as f64 + off[0], j as f64 + off[1], k as f64 + off[2]];
                 let u = match face_axis {
-                    Some(a) => vel.at_face(a, i, j, k),
+                    Some(a) => {
+                        let c = [i, j, k][a];
+                        if c >= 1 && c < cells[a] {
+                            vel.at_face_interior(a, i, j, k)
+                        } else {
+                            vel.at_face(a, i, j, k)
+                        }
+                    }
                     None => vel.sample_cells(s),
                 };
                 let u = if rk2 {

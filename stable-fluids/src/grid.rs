@@ -293,6 +293,35 @@ impl MacVelocity {
             self.w.sample_cells(s),
         ]
     }
+    /// [`at_face`](Self::at_face) for a face with both neighbouring cells inside the box
+    /// along `a` (`1 ≤ c[a] ≤ dims[a] − 1`): the same sums in the same order (bit-identical),
+    /// with the strides known per axis.
+    #[inline(always)]
+    pub(crate) fn at_face_interior(&self, a: usize, i: usize, j: usize, k: usize) -> [f64; 3] {
+        #[inline(always)]
+        fn avg4(f: &Field, base: usize, sa: usize, sb: usize) -> f64 {
+            let d = &f.data;
+            0.25 * (((d[base] + d[base + sb]) + d[base + sa]) + d[base + sa + sb])
+        }
+        let (u, v, w) = (&self.u, &self.v, &self.w);
+        match a {
+            0 => [
+                u.data[u.index(i, j, k)],
+                avg4(v, v.index(i - 1, j, k), 1, v.n[0]),
+                avg4(w, w.index(i - 1, j, k), 1, w.n[0] * w.n[1]),
+            ],
+            1 => [
+                avg4(u, u.index(i, j - 1, k), u.n[0], 1),
+                v.data[v.index(i, j, k)],
+                avg4(w, w.index(i, j - 1, k), w.n[0], w.n[0] * w.n[1]),
+            ],
+            _ => [
+                avg4(u, u.index(i, j, k - 1), u.n[0] * u.n[1], 1),
+                avg4(v, v.index(i, j, k - 1), v.n[0] * v.n[1], v.n[0]),
+                w.data[w.index(i, j, k)],
+            ],
+        }
+    }
 
     /// Velocity (m/s) at the centre of face `(i, j, k)` of component `a`: its own component
     /// exactly, the other two as the average of the four nearest faces (the standard MAC
