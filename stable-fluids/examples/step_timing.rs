@@ -78,9 +78,10 @@ fn main() {
             *a += b;
         }
         println!(
-            "{n}^3 {}: it {} res {:.2e} cfl {:.2}",
+            "{n}^3 {}: it {} res0 {:.2e} res {:.2e} cfl {:.2}",
             f.solver_name(),
             r.pressure.iterations,
+            r.pressure.initial_relative_residual,
             r.pressure.relative_residual,
             r.cfl
         );

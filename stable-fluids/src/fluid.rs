@@ -1041,13 +1041,21 @@ impl StableFluids {
             let mut x = std::mem::take(&mut self.diff_x);
             gather.resize(cn, 0.0);
             x.resize(cn, 0.0);
-            for k in 0..cd[2] {
-                for j in 0..cd[1] {
-                    let (src, dst) = (comp.index(0, j, k), cd[0] * (j + cd[1] * k));
-                    gather[dst..dst + cd[0]].copy_from_slice(&comp.data[src..src + cd[0]]);
-                }
+            {
+                let (cdata, cn_) = (&comp.data, comp.n);
+                gather
+                    .par_chunks_mut(cd[0] * cd[1])
+                    .zip(x.par_chunks_mut(cd[0] * cd[1]))
+                    .enumerate()
+                    .for_each(|(k, (g, xs))| {
+                        for j in 0..cd[1] {
+                            let src = cn_[0] * (j + cn_[1] * k);
+                            let dst = cd[0] * j;
+                            g[dst..dst + cd[0]].copy_from_slice(&cdata[src..src + cd[0]]);
+                            xs[dst..dst + cd[0]].copy_from_slice(&cdata[src..src + cd[0]]);
+                        }
+                    });
             }
-            x.copy_from_slice(&gather);
             let (st, solver, jacobi, gs_in_place) = self.diffusion_operator(a);
             st.coef = coef;
             let gs = if coef < 0.01 {
@@ -1071,17 +1079,26 @@ impl StableFluids {
             }
             let flags = std::mem::take(&mut st.flags);
             let comp = self.vel.component_mut(a);
-            for k in 0..cd[2] {
-                for j in 0..cd[1] {
-                    for i in 0..cd[0] {
-                        let dst = i + cd[0] * (j + cd[1] * k);
-                        if flags[dst] & INACTIVE == 0 {
-                            let idx = comp.index(i, j, k);
-                            comp.data[idx] = x[dst];
+            let cn_ = comp.n;
+            let slab = cn_[0] * cn_[1];
+            comp.data
+                .par_chunks_mut(slab)
+                .enumerate()
+                .for_each(|(k, out)| {
+                    if k >= cd[2] {
+                        return; // periodic duplicate layer along z, copied by the boundary pass
+                    }
+                    for j in 0..cd[1] {
+                        let dst = cd[0] * (j + cd[1] * k);
+                        let o = &mut out[cn_[0] * j..cn_[0] * j + cd[0]];
+                        let (xs, fs) = (&x[dst..dst + cd[0]], &flags[dst..dst + cd[0]]);
+                        for i in 0..cd[0] {
+                            if fs[i] & INACTIVE == 0 {
+                                o[i] = xs[i];
+                            }
                         }
                     }
-                }
-            }
+                });
             self.diffusion[a].as_mut().expect("built").0.flags = flags;
             self.diff_b = gather;
             self.diff_x = x;

@@ -173,11 +173,15 @@ impl InPlaceGaussSeidel {
             self.generation = a.generation;
         }
         let lev = self.level.as_mut().expect("built above");
-        for (v, f) in b.iter_mut().zip(&a.flags) {
-            if f & INACTIVE != 0 {
-                *v = 0.0;
-            }
-        }
+        b.par_chunks_mut(8192)
+            .zip(a.flags.par_chunks(8192))
+            .for_each(|(v, f)| {
+                for (v, f) in v.iter_mut().zip(f) {
+                    if f & INACTIVE != 0 {
+                        *v = 0.0;
+                    }
+                }
+            });
         if a.singular {
             remove_mean(&a.flags, b);
         }
