@@ -78,12 +78,17 @@ fn main() {
             *a += b;
         }
         println!(
-            "{n}^3 {}: it {} res0 {:.2e} res {:.2e} cfl {:.2}",
+            "{n}^3 {}: it {} res0 {:.2e} res {:.2e} cfl {:.2} viscous {:?}",
             f.solver_name(),
             r.pressure.iterations,
             r.pressure.initial_relative_residual,
             r.pressure.relative_residual,
-            r.cfl
+            r.cfl,
+            r.viscosity.map(|v| (
+                v.iterations,
+                v.initial_relative_residual,
+                v.relative_residual
+            ))
         );
     }
     let c1 = cpu();

@@ -147,9 +147,9 @@ impl LinearSolver for GaussSeidel {
     }
 }
 
-/// [`GaussSeidel`] run in place on persistent buffers: the same sweeps, result (bit for bit)
-/// and statistics, without the per-solve copies and allocations (the implicit diffusion
-/// solves of every step).
+/// [`GaussSeidel`] run in place on persistent buffers, without the per-solve copies and
+/// allocations (the implicit diffusion solves of every step), stopping after the first sweep
+/// whose relative residual is ≤ the tolerance (each sweep is bit-identical to [`GaussSeidel`]'s).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct InPlaceGaussSeidel {
     generation: u64,
@@ -158,8 +158,9 @@ pub(crate) struct InPlaceGaussSeidel {
 }
 
 impl InPlaceGaussSeidel {
-    /// `sweeps` red-black sweeps on `x` for `A x = b`; the inactive entries of `b` are set
-    /// to 0 (as [`GaussSeidel`] does on its copy).
+    /// Up to `sweeps` red-black sweeps on `x` for `A x = b`, fewer once
+    /// `‖b − A x‖ ≤ tolerance ‖b‖`; the inactive entries of `b` are set to 0 (as
+    /// [`GaussSeidel`] does on its copy).
     pub(crate) fn solve(
         &mut self,
         a: &Stencil,
@@ -190,18 +191,21 @@ impl InPlaceGaussSeidel {
         self.r.resize(lev.x.len(), 0.0);
         let bnorm = norm(&lev.b);
         let r0 = relative_residual(a, &lev.b, &lev.x, &mut self.r, bnorm);
-        for _ in 0..sweeps {
+        let mut r = r0;
+        let mut done = 0;
+        while done < sweeps && r > tolerance {
             lev.relax(a.shift, a.coef, 0);
             lev.relax(a.shift, a.coef, 1);
+            done += 1;
+            if a.singular {
+                remove_mean(&a.flags, &mut lev.x);
+            }
+            r = relative_residual(a, &lev.b, &lev.x, &mut self.r, bnorm);
         }
-        if a.singular {
-            remove_mean(&a.flags, &mut lev.x);
-        }
-        let r = relative_residual(a, &lev.b, &lev.x, &mut self.r, bnorm);
         std::mem::swap(&mut lev.b, b);
         std::mem::swap(&mut lev.x, x);
         SolveStats {
-            iterations: sweeps,
+            iterations: done,
             initial_relative_residual: r0,
             relative_residual: r,
             converged: r <= tolerance,
