@@ -466,6 +466,7 @@ fn run_folder_is_read_and_rendered_and_bad_files_are_refused() {
         gif: true,
         particle_scale: 2.0,
         extinction: None,
+        shared_extinction: true,
         compare: Some(dir.clone()),
     })
     .unwrap();

@@ -54,8 +54,8 @@ pub fn side_by_side(panels: &[(&RgbImage, &str)]) -> Result<RgbImage, RenderErro
             &mut out,
             caption,
             x0 as i32 + 8,
-            h as i32 + 6,
-            20.0,
+            h as i32 + 8,
+            16.0,
             [20, 20, 20],
         );
         x0 += p.width() + gap;

@@ -114,6 +114,10 @@ pub struct RenderArgs {
     /// Mass extinction coefficient of the cloud, m²/kg (default: normalised per frame).
     #[arg(long)]
     pub extinction: Option<f64>,
+    /// With `--compare`: draw both panels with the same cloud extinction (by default each
+    /// panel is normalised to its own densest cloud).
+    #[arg(long)]
+    pub shared_extinction: bool,
     /// A second run folder: write side-by-side pictures `compare_NNNNNN.png` of the two runs
     /// (for example the previous and the proposed method, like the paper's Fig. 4).
     #[arg(long)]
@@ -180,9 +184,27 @@ fn run_inner(args: &RenderArgs) -> Result<(), RenderError> {
             && let Some(j) = o.frames.iter().position(|f| f.number == number)
         {
             let f2 = o.load_frame(j, args.particle_scale)?;
-            let img2 = render(&camera, &o.environment, &f2, &settings)?.to_rgb8();
-            let a = format!("{}  t = {:.2} s", run.label, frame.time);
-            let b = format!("{}  t = {:.2} s", o.label, f2.time);
+            // With --shared-extinction one extinction for both panels (the normalisation of
+            // the denser frame), so cloud densities compare; else each panel is normalised
+            // to its own densest cloud, so that both clouds' places show.
+            let shared = RenderSettings {
+                extinction: settings.extinction.or_else(|| {
+                    if !args.shared_extinction {
+                        return None;
+                    }
+                    [&frame.cloud, &f2.cloud]
+                        .into_iter()
+                        .flatten()
+                        .filter(|g| g.max() > 0.0)
+                        .max_by(|a, b| a.max().total_cmp(&b.max()))
+                        .map(|g| raster::effective_extinction(g, &settings))
+                }),
+                ..settings.clone()
+            };
+            let img = render(&camera, &run.environment, &frame, &shared)?.to_rgb8();
+            let img2 = render(&camera, &o.environment, &f2, &shared)?.to_rgb8();
+            let a = format!("{}, t = {:.1} s", run.label, frame.time);
+            let b = format!("{}, t = {:.1} s", o.label, f2.time);
             let both = compose::side_by_side(&[(&img, &a), (&img2, &b)])?;
             save(&both, &out.join(format!("compare_{number:06}.png")))?;
         }

@@ -161,16 +161,12 @@ impl Run {
             .and_then(|v| v.get("method"))
             .and_then(|v| v.as_str())
             .map(|m| match m {
-                "basin-impacts" => "proposed (spray from basin impacts)",
-                "isolated-particles" => "previous (spray from isolated particles)",
-                other => other,
-            })
-            .unwrap_or("");
-        let label = if method.is_empty() {
-            name
-        } else {
-            format!("{name}: {method}")
-        };
+                "basin-impacts" => "proposed: spray from basin impacts".to_string(),
+                "isolated-particles" => "previous: spray from isolated particles".to_string(),
+                other => other.to_string(),
+            });
+        // The spray method when the scene has one (what a comparison is about), else the name.
+        let label = method.unwrap_or(name);
         let frames = list_frames(&dir.join("vtk"))?;
         Ok(Run {
             dir: dir.to_path_buf(),
