@@ -249,41 +249,70 @@ pub(crate) fn apply_dot(a: Op<'_>, x: &[f64], y: &mut [f64]) -> f64 {
     let [nx, ny, nz] = dims;
     let slab = nx * ny;
     let d6 = a.shift + 6.0 * a.coef;
+    let c = a.coef;
+    let general = |idx: usize, i: usize, j: usize, k: usize| -> f64 {
+        let f = a.flags[idx];
+        if f & INACTIVE != 0 {
+            return 0.0;
+        }
+        let nb = neighbours(dims, i, j, k, idx);
+        (a.shift + c * diag_count(f)) * x[idx] - c * neighbour_sum(f, &nb, x)
+    };
     y.par_chunks_mut(slab)
         .with_min_len(min_slabs(slab))
         .enumerate()
         .map(|(k, o)| {
             let base = k * slab;
             let kin = k > 0 && k + 1 < nz;
-            let mut acc = 0.0;
             for j in 0..ny {
-                let row = j * nx;
-                let jin = kin && j > 0 && j + 1 < ny;
-                for i in 0..nx {
-                    let idx = base + row + i;
-                    let f = a.flags[idx];
-                    let v = if f & INACTIVE != 0 {
-                        0.0
-                    } else if f == COUPLED_MASK && jin && i > 0 && i + 1 < nx {
-                        let s = x[idx - 1]
-                            + x[idx + 1]
-                            + x[idx - nx]
-                            + x[idx + nx]
-                            + x[idx - slab]
-                            + x[idx + slab];
-                        d6 * x[idx] - a.coef * s
-                    } else {
-                        let nb = neighbours(dims, i, j, k, idx);
-                        (a.shift + a.coef * diag_count(f)) * x[idx]
-                            - a.coef * neighbour_sum(f, &nb, x)
-                    };
-                    o[row + i] = v;
-                    acc += v * x[idx];
+                let row = base + j * nx;
+                let o = &mut o[j * nx..(j + 1) * nx];
+                let full = kin
+                    && j > 0
+                    && j + 1 < ny
+                    && nx >= 3
+                    && a.flags[row + 1..row + nx - 1]
+                        .iter()
+                        .all(|&f| f == COUPLED_MASK);
+                if full {
+                    let me = &x[row..row + nx];
+                    let (s, n) = (&x[row - nx..row], &x[row + nx..row + 2 * nx]);
+                    let (d, u) = (
+                        &x[row - slab..row - slab + nx],
+                        &x[row + slab..row + slab + nx],
+                    );
+                    for i in 1..nx - 1 {
+                        o[i] = d6 * me[i] - c * (me[i - 1] + me[i + 1] + s[i] + n[i] + d[i] + u[i]);
+                    }
+                    o[0] = general(row, 0, j, k);
+                    o[nx - 1] = general(row + nx - 1, nx - 1, j, k);
+                } else {
+                    for i in 0..nx {
+                        o[i] = general(row + i, i, j, k);
+                    }
                 }
             }
-            acc
+            dot_serial(o, &x[base..base + slab])
         })
         .sum()
+}
+
+/// `a · b` with four partial sums (vectorisable).
+#[inline]
+pub(crate) fn dot_serial(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (p, q) in ca.zip(cb) {
+        for l in 0..4 {
+            s[l] += p[l] * q[l];
+        }
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (p, q) in ra.iter().zip(rb) {
+        t += p * q;
+    }
+    t
 }
 
 pub(crate) fn residual(a: Op<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {
@@ -291,6 +320,15 @@ pub(crate) fn residual(a: Op<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {
     let [nx, ny, nz] = dims;
     let slab = nx * ny;
     let d6 = a.shift + 6.0 * a.coef;
+    let c = a.coef;
+    let general = |idx: usize, i: usize, j: usize, k: usize| -> f64 {
+        let f = a.flags[idx];
+        if f & INACTIVE != 0 {
+            return 0.0;
+        }
+        let nb = neighbours(dims, i, j, k, idx);
+        b[idx] - ((a.shift + c * diag_count(f)) * x[idx] - c * neighbour_sum(f, &nb, x))
+    };
     r.par_chunks_mut(slab)
         .with_min_len(min_slabs(slab))
         .enumerate()
@@ -298,27 +336,33 @@ pub(crate) fn residual(a: Op<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {
             let base = k * slab;
             let kin = k > 0 && k + 1 < nz;
             for j in 0..ny {
-                let row = j * nx;
-                let jin = kin && j > 0 && j + 1 < ny;
-                for i in 0..nx {
-                    let idx = base + row + i;
-                    let f = a.flags[idx];
-                    o[row + i] = if f & INACTIVE != 0 {
-                        0.0
-                    } else if f == COUPLED_MASK && jin && i > 0 && i + 1 < nx {
-                        let s = x[idx - 1]
-                            + x[idx + 1]
-                            + x[idx - nx]
-                            + x[idx + nx]
-                            + x[idx - slab]
-                            + x[idx + slab];
-                        b[idx] - (d6 * x[idx] - a.coef * s)
-                    } else {
-                        let nb = neighbours(dims, i, j, k, idx);
-                        b[idx]
-                            - ((a.shift + a.coef * diag_count(f)) * x[idx]
-                                - a.coef * neighbour_sum(f, &nb, x))
-                    };
+                let row = base + j * nx;
+                let o = &mut o[j * nx..(j + 1) * nx];
+                let full = kin
+                    && j > 0
+                    && j + 1 < ny
+                    && nx >= 3
+                    && a.flags[row + 1..row + nx - 1]
+                        .iter()
+                        .all(|&f| f == COUPLED_MASK);
+                if full {
+                    let me = &x[row..row + nx];
+                    let br = &b[row..row + nx];
+                    let (s, n) = (&x[row - nx..row], &x[row + nx..row + 2 * nx]);
+                    let (d, u) = (
+                        &x[row - slab..row - slab + nx],
+                        &x[row + slab..row + slab + nx],
+                    );
+                    for i in 1..nx - 1 {
+                        let sum = me[i - 1] + me[i + 1] + s[i] + n[i] + d[i] + u[i];
+                        o[i] = br[i] - (d6 * me[i] - c * sum);
+                    }
+                    o[0] = general(row, 0, j, k);
+                    o[nx - 1] = general(row + nx - 1, nx - 1, j, k);
+                } else {
+                    for i in 0..nx {
+                        o[i] = general(row + i, i, j, k);
+                    }
                 }
             }
         });
@@ -388,7 +432,7 @@ pub(crate) fn min_slabs(slab: usize) -> usize {
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.par_chunks(8192)
         .zip(b.par_chunks(8192))
-        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .map(|(x, y)| dot_serial(x, y))
         .sum()
 }
 
