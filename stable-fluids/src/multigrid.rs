@@ -105,7 +105,7 @@ impl<T: Real> Level<T> {
     }
 
     /// One in-place red-black colour pass.
-    pub fn relax(&mut self, shift: f64, coef: f64, colour: usize) {
+    pub fn relax(&mut self, shift: f64, coef: f64, colour: usize, omega: f64) {
         let [nx, ny, nz] = self.dims;
         let slab = nx * ny;
         let c = coef * self.scale;
@@ -121,6 +121,7 @@ impl<T: Real> Level<T> {
             inv,
             coef: T::from_f64(c),
             colour,
+            omega: (omega != 1.0).then(|| T::from_f64(omega)),
         };
         let wrap = self.periodic_z && nz > 1;
         let (top, bottom) = if wrap {
@@ -197,6 +198,8 @@ struct RelaxCtx<'a, T> {
     inv: [T; 13],
     coef: T,
     colour: usize,
+    /// Over-relaxation factor (`None`: plain Gauss–Seidel, bit-identical to `relax_colour`).
+    omega: Option<T>,
 }
 
 impl<T: Real> RelaxCtx<'_, T> {
@@ -251,9 +254,20 @@ impl<T: Real> RelaxCtx<'_, T> {
         for j in 0..ny {
             let row = j * nx;
             let mut i = (self.colour + j + k) & 1;
-            while i < nx {
-                cur[row + i] = tmp[row + i];
-                i += 2;
+            match self.omega {
+                None => {
+                    while i < nx {
+                        cur[row + i] = tmp[row + i];
+                        i += 2;
+                    }
+                }
+                Some(w) => {
+                    while i < nx {
+                        let v = cur[row + i];
+                        cur[row + i] = v + w * (tmp[row + i] - v);
+                        i += 2;
+                    }
+                }
             }
         }
     }
