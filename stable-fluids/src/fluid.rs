@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use crate::advection::{AdvectionScheme, IndexBox, MassTransport, advect_field, donor_cell_step};
+use crate::advection::{AdvectionScheme, IndexBox, MassTransport, donor_cell_step};
 use crate::boundary::{Boundaries, Boundary, Wind};
 use crate::error::{FluidError, finite, non_negative, positive};
 use crate::grid::{Axis, Field, GridSpec, MacVelocity};
@@ -345,6 +345,8 @@ pub struct StableFluids {
     /// Scratch of the velocity diffusion solves: right-hand side and solution.
     diff_b: Vec<f64>,
     diff_x: Vec<f64>,
+    /// Scratch: the moist-air density of every cell for the buoyancy (kg/m³).
+    rho: Vec<f64>,
     vapour: Field,
     age_mass: Field,
     temperature: Field,
@@ -392,6 +394,7 @@ impl StableFluids {
             scratch: Vec::new(),
             diff_b: Vec::new(),
             diff_x: Vec::new(),
+            rho: Vec::new(),
             rhs: vec![0.0; n],
             cfg,
         };
@@ -784,7 +787,11 @@ impl StableFluids {
         }
         let gz = -self.cfg.gravity;
         let d = self.cfg.grid.dims;
-        let rho = self.air_density_field();
+        let mut rho = std::mem::take(&mut self.rho);
+        rho.resize(self.cfg.grid.cell_count(), 0.0);
+        rho.par_iter_mut()
+            .enumerate()
+            .for_each(|(idx, r)| *r = self.cell_air_density(idx));
         let amb = moist_air_density(
             self.cfg.ambient_temperature,
             self.cfg.ambient_pressure,
@@ -824,6 +831,7 @@ impl StableFluids {
                     ws[l] += a * dt;
                 }
             });
+        self.rho = rho;
     }
 
     /// Make the velocity discretely divergence-free (Eq. 15): solve `L ψ = −h ∇·u` with the
@@ -1278,7 +1286,7 @@ impl StableFluids {
                 report.scalar_cells_advected = region.count();
                 let out = self.estimate_outflow(dt);
                 let scheme = self.cfg.advection;
-                advect_field(
+                crate::advection::advect_field_with(
                     &mut self.vapour,
                     &self.vel,
                     dt,
@@ -1286,8 +1294,9 @@ impl StableFluids {
                     scheme,
                     region,
                     self.cfg.rk2_backtrace,
+                    &mut self.scratch,
                 );
-                advect_field(
+                crate::advection::advect_field_with(
                     &mut self.age_mass,
                     &self.vel,
                     dt,
@@ -1295,8 +1304,9 @@ impl StableFluids {
                     scheme,
                     region,
                     self.cfg.rk2_backtrace,
+                    &mut self.scratch,
                 );
-                advect_field(
+                crate::advection::advect_field_with(
                     &mut self.temperature,
                     &self.vel,
                     dt,
@@ -1304,6 +1314,7 @@ impl StableFluids {
                     scheme,
                     region,
                     self.cfg.rk2_backtrace,
+                    &mut self.scratch,
                 );
                 for (idx, s) in self.solid.iter().enumerate() {
                     if *s {
