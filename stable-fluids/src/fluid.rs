@@ -707,6 +707,15 @@ impl StableFluids {
     /// the scalars with the projected velocity.
     pub fn step(&mut self, dt: f64) -> Result<StepReport, FluidError> {
         positive("dt", dt, "> 0 s and finite")?;
+        // Run the whole step on a rayon worker: its parallel loops then start without
+        // injecting a job from outside the pool and blocking the caller for each of them
+        // (hundreds per step in the multigrid V-cycles).
+        let mut out = None;
+        rayon::scope(|s| s.spawn(|_| out = Some(self.step_on_pool(dt))));
+        out.expect("the spawned step ran")
+    }
+
+    fn step_on_pool(&mut self, dt: f64) -> Result<StepReport, FluidError> {
         let h = self.cfg.grid.cell_size;
         let mut tm = StepTimings::default();
         let mut clock = std::time::Instant::now();

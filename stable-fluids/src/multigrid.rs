@@ -454,8 +454,8 @@ pub(crate) fn residual_restrict<T: Real>(
                 let cj = if cz[1] { j / 2 } else { j };
                 let o = &mut out[cj * cd[0]..(cj + 1) * cd[0]];
                 if cz[0] {
-                    for i in 0..nx {
-                        o[i / 2] += r[i];
+                    for (ci, pair) in r[..nx].chunks(2).enumerate() {
+                        o[ci] += pair.iter().fold(T::default(), |a, &v| a + v);
                     }
                 } else {
                     for i in 0..nx {
