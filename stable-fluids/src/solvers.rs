@@ -244,6 +244,14 @@ impl Workspace {
 trait Preconditioner {
     fn prepare(&mut self, a: &Stencil);
     fn apply(&mut self, a: &Stencil, r: &[f64], z: &mut [f64]);
+    /// `z = M⁻¹ r` (mean removed for a singular operator) and `r · z`.
+    fn apply_dot(&mut self, a: &Stencil, r: &[f64], z: &mut [f64]) -> f64 {
+        self.apply(a, r, z);
+        if a.singular {
+            remove_mean(&a.flags, z);
+        }
+        dot(r, z)
+    }
 }
 
 /// Preconditioned conjugate gradient (Saad 2003, Alg. 9.1) with a warm start.
@@ -280,11 +288,15 @@ fn pcg<P: Preconditioner>(
             converged: true,
         };
     }
-    for (v, f) in x.iter_mut().zip(&a.flags) {
-        if f & INACTIVE != 0 || !v.is_finite() {
-            *v = 0.0;
-        }
-    }
+    x.par_chunks_mut(8192)
+        .zip(a.flags.par_chunks(8192))
+        .for_each(|(xs, fs)| {
+            for (v, f) in xs.iter_mut().zip(fs) {
+                if f & INACTIVE != 0 || !v.is_finite() {
+                    *v = 0.0;
+                }
+            }
+        });
     pre.prepare(a);
     a.residual(b, x, r);
     if a.singular {
@@ -293,12 +305,8 @@ fn pcg<P: Preconditioner>(
     let r0 = norm(r) / bnorm;
     let mut it = 0;
     if r0 > tolerance {
-        pre.apply(a, r, z);
-        if a.singular {
-            remove_mean(&a.flags, z);
-        }
+        let mut rz = pre.apply_dot(a, r, z);
         p.copy_from_slice(z);
-        let mut rz = dot(r, z);
         while it < max_iterations {
             it += 1;
             let pq = apply_dot(a.op(), p, q);
@@ -323,11 +331,7 @@ fn pcg<P: Preconditioner>(
             if rr.sqrt() / bnorm <= tolerance {
                 break;
             }
-            pre.apply(a, r, z);
-            if a.singular {
-                remove_mean(&a.flags, z);
-            }
-            let rz_new = dot(r, z);
+            let rz_new = pre.apply_dot(a, r, z);
             let beta = rz_new / rz;
             rz = rz_new;
             p.par_chunks_mut(8192)
@@ -711,6 +715,37 @@ fn precondition<T: Real>(
         });
 }
 
+/// [`precondition`] followed by `r · z`, the conversion to `f64` and the dot product in one
+/// pass (operator not singular: no mean to remove in between).
+fn precondition_dot<T: Real>(
+    levels: &mut [Level<T>],
+    r: &[f64],
+    z: &mut [f64],
+    params: (f64, f64, usize, usize, bool),
+) -> f64 {
+    let (shift, coef, nu, cs, singular) = params;
+    levels[0]
+        .b
+        .par_chunks_mut(8192)
+        .zip(r.par_chunks(8192))
+        .for_each(|(d, s)| {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = T::from_f64(*s);
+            }
+        });
+    vcycle(levels, 0, shift, coef, nu, cs, singular);
+    z.par_chunks_mut(8192)
+        .zip(levels[0].x.par_chunks(8192))
+        .zip(r.par_chunks(8192))
+        .map(|((d, s), rs)| {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = s.to_f64();
+            }
+            crate::stencil::dot_serial(d, rs)
+        })
+        .sum()
+}
+
 impl Preconditioner for MgPcg {
     fn prepare(&mut self, a: &Stencil) {
         self.shift = a.shift;
@@ -748,6 +783,33 @@ impl Preconditioner for MgPcg {
             Hierarchy::Empty => z.copy_from_slice(r),
             Hierarchy::Single(l) => precondition(l, r, z, params),
             Hierarchy::Double(l) => precondition(l, r, z, params),
+        }
+    }
+
+    fn apply_dot(&mut self, a: &Stencil, r: &[f64], z: &mut [f64]) -> f64 {
+        if a.singular {
+            self.apply(a, r, z);
+            remove_mean(&a.flags, z);
+            return dot(r, z);
+        }
+        let nu = if self.smoothing == 0 {
+            2
+        } else {
+            self.smoothing
+        };
+        let cs = if self.coarse_sweeps == 0 {
+            40
+        } else {
+            self.coarse_sweeps
+        };
+        let params = (self.shift, self.coef, nu, cs, self.singular);
+        match &mut self.levels {
+            Hierarchy::Empty => {
+                z.copy_from_slice(r);
+                dot(r, z)
+            }
+            Hierarchy::Single(l) => precondition_dot(l, r, z, params),
+            Hierarchy::Double(l) => precondition_dot(l, r, z, params),
         }
     }
 }
