@@ -8,30 +8,10 @@
 use std::time::Instant;
 
 use waterfall_sph::nalgebra::Vector2;
-use waterfall_sph::solver::{Scene, SolverParams, StepSize};
 
-const G: f64 = 9.81;
-const L: f64 = 0.146;
-
-fn read_csv(name: &str) -> Vec<Vec<String>> {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(path)
-        .expect("validation csv")
-        .lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|s| s.trim().to_string()).collect())
-        .collect()
-}
-
-fn interpolate(samples: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
-    let k = samples
-        .partition_point(|s| s.0 < t)
-        .clamp(1, samples.len() - 1);
-    let (a, b) = (samples[k - 1], samples[k]);
-    let w = (t - a.0) / (b.0 - a.0);
-    (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2))
-}
+#[path = "../tests/common/dam_break.rs"]
+mod common;
+use common::{L, interpolate, read_csv, run, scene};
 
 fn main() {
     let n: usize = std::env::args()
@@ -39,42 +19,16 @@ fn main() {
         .map(|a| a.parse().expect("N: particles per L"))
         .unwrap_or(60);
     let dx = L / n as f64;
-    let params = SolverParams::<f64, 2>::water(dx, (2.0 * G * 2.0 * L).sqrt());
-    let mut s = Scene::new(
-        params,
-        Vector2::new(-0.1, -0.1),
-        Vector2::new(4.0 * L + 0.1, 3.0 * L + 0.1),
-    )
-    .fluid_block(Vector2::zeros(), Vector2::new(L, 2.0 * L), Vector2::zeros())
-    .box_walls(Vector2::zeros(), Vector2::new(4.0 * L, 3.0 * L), false)
-    .build()
-    .expect("scene");
+    let mut s = scene(n);
     println!(
         "Koshizuka & Oka (1996) dam break, 2D: L = {L} m, dx = L/{n} = {dx:.5} m, {} fluid and {} boundary particles, c = {:.2} m/s",
         s.len(),
         s.boundary_positions().len(),
         s.eos().sound_speed
     );
-    let scale = (2.0 * G / L).sqrt();
     let t_max = 3.3;
-    let mut sim = Vec::new();
     let start = Instant::now();
-    loop {
-        let t = s.time() * scale;
-        let front = s.positions().iter().map(|x| x.x).fold(f64::MIN, f64::max) + 0.5 * dx;
-        let height = s
-            .positions()
-            .iter()
-            .filter(|x| x.x < 2.0 * dx)
-            .map(|x| x.y)
-            .fold(0.0, f64::max)
-            + 0.5 * dx;
-        sim.push((t, front / L, height / (2.0 * L)));
-        if t >= t_max {
-            break;
-        }
-        s.step(StepSize::Adaptive).expect("stable run");
-    }
+    let sim = run(&mut s, dx, t_max);
     let wall = start.elapsed().as_secs_f64();
     println!(
         "{} steps in {wall:.1} s ({:.0} ns per particle-step); leaks: {}",

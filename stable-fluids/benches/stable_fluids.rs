@@ -6,46 +6,11 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use waterfall_stable_fluids::{nalgebra::Vector3, *};
+use waterfall_stable_fluids::*;
 
-fn scene(n: usize, kind: SolverKind) -> StableFluids {
-    let h = 80.0 / n as f64; // an 80 m cube whatever the resolution
-    let grid = GridSpec::new([n, n, n], h, Vector3::zeros()).unwrap();
-    let mut cfg = FluidConfig::new(grid);
-    cfg.boundaries = Boundaries::open_sky();
-    cfg.pressure_solver = kind;
-    let c = Vector3::new(40.0, 40.0, 12.0);
-    cfg.sources = vec![
-        Source::Vapour {
-            position: c,
-            rate: 0.5,
-        },
-        Source::Temperature {
-            position: c,
-            temperature: 330.0,
-        },
-    ];
-    let mut f = StableFluids::new(cfg).unwrap();
-    f.set_velocity_fn(|x| {
-        Vector3::new(
-            (x.y / 13.0).sin(),
-            (x.z / 16.0).cos(),
-            0.5 * (x.x / 11.0).sin(),
-        )
-    });
-    f.set_temperature_fn(|x| {
-        if (x - c).norm() < 12.0 {
-            303.15
-        } else {
-            293.15
-        }
-    })
-    .unwrap();
-    f.set_vapour_fn(|x| if (x - c).norm() < 12.0 { 0.005 } else { 0.0 })
-        .unwrap();
-    f.project();
-    f
-}
+#[path = "common/plume.rs"]
+mod plume;
+use plume::scene;
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("stable_fluids_step");

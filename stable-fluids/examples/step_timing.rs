@@ -1,6 +1,10 @@
 //! CPU time per Stable Fluids step (on-CPU time of all threads, robust on a shared machine).
 //! `RAYON_NUM_THREADS=1 cargo run --release -p waterfall-stable-fluids --example step_timing -- 80 mg` (`gs`, `mic`, `mg`).
-use waterfall_stable_fluids::{nalgebra::Vector3, *};
+use waterfall_stable_fluids::*;
+
+#[path = "../benches/common/plume.rs"]
+mod plume;
+use plume::scene;
 
 /// CPU time of the whole process (s): the sum over its threads of the on-CPU nanoseconds in
 /// `/proc/self/task/*/schedstat` (nanosecond resolution, not the 10 ms clock ticks of
@@ -27,41 +31,7 @@ fn main() {
         "mic" => SolverKind::MicCg,
         _ => SolverKind::MgPcg,
     };
-    let h = 80.0 / n as f64;
-    let grid = GridSpec::new([n, n, n], h, Vector3::zeros()).unwrap();
-    let mut cfg = FluidConfig::new(grid);
-    cfg.boundaries = Boundaries::open_sky();
-    cfg.pressure_solver = kind;
-    let c = Vector3::new(40.0, 40.0, 12.0);
-    cfg.sources = vec![
-        Source::Vapour {
-            position: c,
-            rate: 0.5,
-        },
-        Source::Temperature {
-            position: c,
-            temperature: 330.0,
-        },
-    ];
-    let mut f = StableFluids::new(cfg).unwrap();
-    f.set_velocity_fn(|x| {
-        Vector3::new(
-            (x.y / 13.0).sin(),
-            (x.z / 16.0).cos(),
-            0.5 * (x.x / 11.0).sin(),
-        )
-    });
-    f.set_temperature_fn(|x| {
-        if (x - c).norm() < 12.0 {
-            303.15
-        } else {
-            293.15
-        }
-    })
-    .unwrap();
-    f.set_vapour_fn(|x| if (x - c).norm() < 12.0 { 0.005 } else { 0.0 })
-        .unwrap();
-    f.project();
+    let mut f = scene(n, kind);
     let steps = 6;
     let mut tot = [0.0; 5];
     let c0 = cpu();
