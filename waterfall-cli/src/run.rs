@@ -602,25 +602,24 @@ pub fn stage_b(
     if frame_times.is_empty() {
         frame(&b, &mut frame_times, &mut rows)?;
     }
+    // A stage-B checkpoint: where the run is and a digest of its state (no record position).
+    let checkpoint = |b: &StageB, frame_times: &[f64]| Checkpoint {
+        stage: "b".into(),
+        scene_hash: hash,
+        steps: b.steps(),
+        time: b.time(),
+        digest: state_digest(b),
+        record_bytes: 0,
+        record_records: 0,
+        record_crc: 0,
+        frame_times: frame_times.to_vec(),
+    };
     let mut ending = Ending::Finished;
     let mut steps_here = 0u64;
     let mut last: Option<StepSummary> = None;
     while !b.done() {
         if opts.interrupted(steps_here) {
-            save_toml(
-                &ck_path,
-                &Checkpoint {
-                    stage: "b".into(),
-                    scene_hash: hash,
-                    steps: b.steps(),
-                    time: b.time(),
-                    digest: state_digest(&b),
-                    record_bytes: 0,
-                    record_records: 0,
-                    record_crc: 0,
-                    frame_times: frame_times.clone(),
-                },
-            )?;
+            save_toml(&ck_path, &checkpoint(&b, &frame_times))?;
             ending = Ending::Interrupted;
             break;
         }
@@ -643,20 +642,7 @@ pub fn stage_b(
             );
         }
         if b.time() >= next_ckpt - 1e-9 {
-            save_toml(
-                &ck_path,
-                &Checkpoint {
-                    stage: "b".into(),
-                    scene_hash: hash,
-                    steps: b.steps(),
-                    time: b.time(),
-                    digest: state_digest(&b),
-                    record_bytes: 0,
-                    record_records: 0,
-                    record_crc: 0,
-                    frame_times: frame_times.clone(),
-                },
-            )?;
+            save_toml(&ck_path, &checkpoint(&b, &frame_times))?;
             next_ckpt += ci;
         }
         pb.set_position((b.time() * 1000.0) as u64);
