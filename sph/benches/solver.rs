@@ -5,28 +5,11 @@
 //! Divide the time per iteration by 262,144 for ns per particle-step.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use waterfall_sph::Real;
-use waterfall_sph::nalgebra::Vector3;
-use waterfall_sph::solver::{Scene, Solver, SolverParams, StepSize};
+use waterfall_sph::solver::StepSize;
 
-const SIDE: usize = 64;
-
-fn block<T: Real>() -> Solver<T, 3> {
-    let dx = T::of(0.01);
-    let side = T::of(0.01 * SIDE as f64);
-    let params = SolverParams::<T, 3>::water(dx, (T::of(2.0 * 9.81) * side).sqrt());
-    let lo = Vector3::repeat(T::zero());
-    let hi = Vector3::new(side, side, side * T::of(1.25));
-    Scene::new(
-        params,
-        Vector3::repeat(T::of(-0.1)),
-        hi + Vector3::repeat(T::of(0.1)),
-    )
-    .fluid_block(lo, Vector3::repeat(side), Vector3::zeros())
-    .box_walls(lo, hi, true)
-    .build()
-    .expect("bench scene")
-}
+#[path = "common/block.rs"]
+mod block;
+use block::{SIDE, block};
 
 fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("solver_step_262144");

@@ -66,17 +66,30 @@ impl<T: SolverFloat> TaitEos<T> {
         })
     }
 
+    /// (ρ/ρ0)^γ; for water's γ = 7 by three multiplications, x⁷ = x·x²·x⁴ (within 2 ulp of
+    /// `powf`, and several times cheaper).
+    #[inline(always)]
+    fn power(&self, rho: T) -> T {
+        let x = rho / self.rest_density;
+        if self.gamma == lit(7.0) {
+            let x2 = x * x;
+            x * x2 * (x2 * x2)
+        } else {
+            x.powf(self.gamma)
+        }
+    }
+
     /// Pressure p(ρ) = max(0, B((ρ/ρ0)^γ − 1)), Pa, for density `rho` in kg/m³.
     #[inline]
     pub fn pressure(&self, rho: T) -> T {
-        let p = self.stiffness * ((rho / self.rest_density).powf(self.gamma) - T::one());
+        let p = self.stiffness * (self.power(rho) - T::one());
         if p > T::zero() { p } else { T::zero() }
     }
 
     /// Pressure without the clamp at zero, Pa (the Tait curve itself).
     #[inline]
     pub fn pressure_unclamped(&self, rho: T) -> T {
-        self.stiffness * ((rho / self.rest_density).powf(self.gamma) - T::one())
+        self.stiffness * (self.power(rho) - T::one())
     }
 
     /// Density for a given (non-negative) pressure `p` in Pa: the inverse of the Tait curve.

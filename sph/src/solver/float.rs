@@ -62,10 +62,8 @@ impl<T: SolverFloat> Kernels<T> {
     /// poly6 W_d from the squared distance r² (m²), 1/m^D.
     #[inline(always)]
     pub fn w_density(&self, r2: T) -> T {
-        if r2 >= self.h2 {
-            return T::zero();
-        }
-        let q = self.h2 - r2;
+        // Branch-free (a max instead of a test): zero for r² ≥ h².
+        let q = (self.h2 - r2).max(T::zero());
         self.poly6 * q * q * q
     }
 

@@ -33,6 +33,14 @@ pub(crate) struct CellList<T: SolverFloat, const D: usize> {
     near: Vec<bool>,
 }
 
+/// `floor(x)` as an integer without a libm call (x86-64 without SSE4.1 has no rounding
+/// instruction), saturating far outside the i64 range.
+#[inline(always)]
+fn fast_floor(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
 #[inline(always)]
 fn hash<const D: usize>(c: &[i64; D], mask: usize) -> usize {
     const P: [u64; 4] = [73_856_093, 19_349_663, 83_492_791, 2_654_435_761];
@@ -68,7 +76,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
     fn cell_of(&self, x: &SVector<T, D>) -> [i64; D] {
         let mut c = [0i64; D];
         for k in 0..D {
-            c[k] = to_f64((x[k] - self.origin[k]) * self.inv_cell).floor() as i64;
+            c[k] = fast_floor(to_f64((x[k] - self.origin[k]) * self.inv_cell));
         }
         c
     }
@@ -259,19 +267,19 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                     }
                     g2 += gaps[k][o];
                 }
-                if g2 >= r2 {
-                    continue;
-                }
-                // Clip the row to the cells within the remaining radius along axis 0.
+                // Clip the row to the cells within the remaining radius along axis 0, without
+                // branches (which rows and cells are in reach depends on where x lies in its
+                // cell: the branches mispredicted often). The gaps fall monotonically towards
+                // the centre cell, whose gap is 0, so counting the cells out of reach on each
+                // side gives the clipped row; a row with none in reach (rest ≤ 0) is empty.
                 let rest = r2 - g2;
                 let mut lo = 0;
-                while lo < REACH as usize && gaps[0][lo] >= rest {
-                    lo += 1;
-                }
                 let mut hi = SPAN - 1;
-                while hi > REACH as usize && gaps[0][hi] >= rest {
-                    hi -= 1;
+                for o in 0..REACH as usize {
+                    lo += (gaps[0][o] >= rest) as usize;
+                    hi -= (gaps[0][SPAN - 1 - o] >= rest) as usize;
                 }
+                let empty = !(rest > T::zero());
                 let lo0 = (c[0] + lo as i64 - REACH).max(0);
                 let hi0 = (c[0] + hi as i64 - REACH).min(self.dims[0] - 1);
                 if lo0 > hi0 {
@@ -282,9 +290,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 let b = a + (hi0 - lo0) as usize;
                 let s = self.starts[a] as usize;
                 let e = self.starts[b + 1] as usize;
-                if e > s {
-                    f(s, e);
-                }
+                f(s, if empty { s } else { e });
             }
         } else {
             let cells = SPAN.pow(D as u32);

@@ -85,4 +85,4 @@ pub use error::{SolverError, StabilityLimit};
 pub use params::{DragScope, SolverParams, Viscosity};
 pub use scene::{FluidBlock, Scene};
 pub use sink::{RemovalCause, RemovalEvent, Sink};
-pub use wcsph::{Solver, StepLimits, StepReport, StepSize};
+pub use wcsph::{Solver, StepLimits, StepReport, StepSize, StepTimings};

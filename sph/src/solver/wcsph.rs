@@ -2,6 +2,8 @@
 //! pressure and viscosity forces, gravity and air drag (Eqs. 9–10), kick–drift–kick leapfrog
 //! with an adaptive step.
 
+use std::time::Instant;
+
 use nalgebra::SVector;
 use rayon::prelude::*;
 
@@ -78,6 +80,38 @@ pub struct StepReport<T, const D: usize> {
     pub limits: StepLimits<T>,
     /// For a fixed step above a limit that did not (yet) blow up: the limit exceeded.
     pub limit_exceeded: Option<StabilityLimit>,
+    /// Wall-clock time of each phase of the step.
+    pub timings: StepTimings,
+}
+
+/// Wall-clock time of each phase of one step, s (measured with [`std::time::Instant`]; for
+/// profiling, not for results).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepTimings {
+    /// Half kick and drift, sinks, domain exits and emitters (A2), s.
+    pub drift_sinks_emit: f64,
+    /// Cell-list build and re-ordering of the particle arrays by cell, s.
+    pub sort: f64,
+    /// Fluid and boundary neighbour lists, with the density sums fused in, s.
+    pub neighbours_density: f64,
+    /// Density, Tait pressure and class of every particle, s.
+    pub pressure: f64,
+    /// Pressure, viscosity, gravity and drag accelerations, s.
+    pub forces: f64,
+    /// Final half kick and the blow-up statistics, s.
+    pub kick: f64,
+}
+
+impl StepTimings {
+    /// Sum of the phases, s.
+    pub fn total(&self) -> f64 {
+        self.drift_sinks_emit
+            + self.sort
+            + self.neighbours_density
+            + self.pressure
+            + self.forces
+            + self.kick
+    }
 }
 
 /// Fluid arrays (structure of arrays), in cell order.
@@ -142,6 +176,7 @@ pub struct Solver<T: SolverFloat, const D: usize> {
     emitted_particles: u64,
     removed_particles: u64,
     left_domain: u64,
+    timings: StepTimings,
 }
 
 /// Blow-up statistics of a candidate state.
@@ -288,6 +323,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             emitted_particles: 0,
             removed_particles: 0,
             left_domain: 0,
+            timings: StepTimings::default(),
         };
         if xs.is_empty() && solver.emitters.is_empty() {
             return Err(SolverError::InvalidScene(
@@ -312,6 +348,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     /// Sorts the candidate particles by cell into `self.next` (x, v, id) and builds the
     /// neighbour lists.
     fn sort_into_next(&mut self, xs: &[SVector<T, D>], vs: &[SVector<T, D>], ids: &[u64]) {
+        let t0 = Instant::now();
         let (grid, perm) = CellList::build(xs, self.kernels.h);
         let n = xs.len();
         self.next.resize(n);
@@ -327,6 +364,8 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 *id = ids[j as usize];
             });
         self.fgrid = grid;
+        let t1 = Instant::now();
+        self.timings.sort = (t1 - t0).as_secs_f64();
         // Neighbour lists with the density sums fused in: fluid Σ_j W_d, boundary Σ_k ψ_k W_d.
         let k = self.kernels;
         self.fsum.resize(n, T::zero());
@@ -352,6 +391,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             &mut self.bsum,
             |b, r2| psi[b] * k.w_density(r2),
         );
+        self.timings.neighbours_density = t1.elapsed().as_secs_f64();
     }
 
     /// Density, pressure, class and acceleration of `self.next` (positions and velocities set);
@@ -367,6 +407,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let fnb = &self.fnb;
         let bnb = &self.bnb;
         let self_density = m * k.w_density(T::zero());
+        let t0 = Instant::now();
         let nx = &self.next.x;
 
         // Density by summation (poly6, summed during the search), Akinci boundary term; Tait
@@ -389,6 +430,8 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 *prr = *p / (r * r);
             });
 
+        let t1 = Instant::now();
+        self.timings.pressure = (t1 - t0).as_secs_f64();
         // Accelerations: symmetric pressure (spiky), viscosity, gravity, air drag.
         let rho = &self.next.rho;
         let prr = &self.prr;
@@ -442,23 +485,31 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                         let xij = xi - nx[j];
                         let r2 = xij.norm_squared();
                         let r = r2.sqrt();
-                        let f = k.spiky_factor(r);
                         let rhoj = rho[j];
                         // −m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij with ∇W_ij = −f x_ij.
-                        let mut coef = m * (pi_r + prr[j]) * f;
-                        match viscosity {
+                        let coef = match viscosity {
                             Viscosity::Artificial { .. } => {
-                                let vx = (vi - nv[j]).dot(&xij);
-                                if vx < T::zero() {
-                                    // Π_ij = −α c h u_ij·x_ij / ((r² + ε) ρ̄_ij), one division.
-                                    coef -= m * f * ach * vx / ((r2 + eps) * half * (rhoi + rhoj));
+                                // Monaghan's Π_ij = −α c h min(u_ij·x_ij, 0) / ((r² + ε) ρ̄_ij),
+                                // without a branch (the sign of u_ij·x_ij is a coin toss in a
+                                // fluid at rest) and with one division for both 1/r and
+                                // 1/((r² + ε) ρ̄_ij).
+                                let vx = (vi - nv[j]).dot(&xij).min(T::zero());
+                                if r > T::zero() && r < h {
+                                    let den = (r2 + eps) * half * (rhoi + rhoj);
+                                    let inv = T::one() / (r * den);
+                                    let q = h - r;
+                                    let f = k.spiky_grad * q * q * den * inv;
+                                    m * f * (pi_r + prr[j] - ach * vx * r * inv)
+                                } else {
+                                    T::zero()
                                 }
                             }
                             Viscosity::Laplacian { kinematic } => {
                                 s += (nv[j] - vi)
                                     * (kinematic * m * two / (rhoi + rhoj) * k.visc_laplacian(r));
+                                m * (pi_r + prr[j]) * k.spiky_factor(r)
                             }
-                        }
+                        };
                         s += xij * coef;
                     }
                     for &b in bl {
@@ -509,6 +560,8 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 });
         }
 
+        let t2 = Instant::now();
+        self.timings.forces = (t2 - t1).as_secs_f64();
         // Final kick and blow-up statistics.
         let na = &self.next.a;
         let rho = &self.next.rho;
@@ -528,7 +581,8 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             max_accel: a.max_accel.max(b.max_accel),
             interacting: a.interacting + b.interacting,
         };
-        self.next
+        let stats = self
+            .next
             .v
             .par_chunks_mut(CHUNK)
             .enumerate()
@@ -556,7 +610,9 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 }
                 st
             })
-            .reduce(|| zero, merge)
+            .reduce(|| zero, merge);
+        self.timings.kick = t2.elapsed().as_secs_f64();
+        stats
     }
 
     /// The time-step limits for the current state.
@@ -605,6 +661,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     }
 
     fn step_inner(&mut self, size: StepSize<T>) -> Result<StepReport<T, D>, SolverError> {
+        let start = Instant::now();
         let limits = self.limits();
         let allowed = limits.allowed();
         let dt = match size {
@@ -702,6 +759,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         }
 
         // Neighbours, densities, forces, final kick.
+        self.timings.drift_sinks_emit = start.elapsed().as_secs_f64();
         self.sort_into_next(&xs, &vs, &ids);
         let stats = self.evaluate(half);
 
@@ -765,6 +823,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             emitted,
             limits,
             limit_exceeded: exceeded,
+            timings: self.timings,
         })
     }
 
