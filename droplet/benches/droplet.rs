@@ -2,10 +2,16 @@
 //!
 //! Run: `cargo bench -p waterfall-droplet -- --measurement-time 3 --warm-up-time 1`.
 //! Throughput is reported in drop-steps per second (elements/s).
+//!
+//! `baseline/*` is the memory-bound reference measured in the same run: one parallel pass over
+//! the same 1,000,000-drop arrays that reads positions, velocities and diameters and writes
+//! positions and velocities (the bytes a step moves), with almost no arithmetic. Each
+//! integrator's rate divided by it is robust to the load on a shared machine.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rayon::prelude::*;
 use waterfall_droplet::{
     AirField, Drag, Integrator, Model, NewDrop, Real, Spray, StillAir, nalgebra::Vector3,
 };
@@ -70,8 +76,39 @@ fn bench_case<T: Real, A: AirField<T>>(
     group.finish();
 }
 
+/// The memory-bound baseline: x += v dt, v += g' D dt/D₀ over the arrays of a 1M-drop spray,
+/// in the spray's chunks of 4096 drops per rayon task.
+fn bench_baseline<T: Real>(c: &mut Criterion, name: &str) {
+    let s = spray::<T>(Drag::Stokes, Integrator::ImplicitEuler);
+    let mut pos = s.positions().to_vec();
+    let mut vel = s.velocities().to_vec();
+    let diam = s.diameters().to_vec();
+    let dt = lit::<T>(1.0e-3);
+    let g = Vector3::new(T::zero(), T::zero(), lit::<T>(-9.8e3) * dt);
+    let mut group = c.benchmark_group("step_1M_drops");
+    group.throughput(Throughput::Elements(N as u64));
+    group.sample_size(10);
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            pos.par_chunks_mut(4096)
+                .zip(vel.par_chunks_mut(4096))
+                .zip(diam.par_chunks(4096))
+                .for_each(|((xs, vs), ds)| {
+                    for ((x, v), d) in xs.iter_mut().zip(vs.iter_mut()).zip(ds) {
+                        *x += *v * dt;
+                        *v += g * *d;
+                    }
+                });
+            black_box(&mut pos);
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let em = Integrator::ExponentialMidpoint;
+    bench_baseline::<f64>(c, "f64/baseline/memory_pass");
+    bench_baseline::<f32>(c, "f32/baseline/memory_pass");
     bench_case::<f64, _>(
         c,
         "f64/still/constant_cr/exp_midpoint",

@@ -154,6 +154,16 @@ pub trait AirField<T: Real>: Sync {
     fn density(&self, _x: &Vector3<T>) -> Option<T> {
         None
     }
+
+    /// Whether the field is the same at every point: `velocity` and `density` do not depend on
+    /// `x`. Default `false`. When `true` the stepping loops sample the field once per block of
+    /// drops instead of once or twice per drop, and the arithmetic runs on constants; the
+    /// results are those of sampling at every drop, bit for bit, provided the field really is
+    /// uniform. [`StillAir`] and [`UniformWind`] return `true`.
+    #[inline(always)]
+    fn is_uniform(&self) -> bool {
+        false
+    }
 }
 
 /// Air at rest everywhere, of the model's background density.
@@ -165,6 +175,11 @@ impl<T: Real> AirField<T> for StillAir {
     fn velocity(&self, _x: &Vector3<T>) -> Vector3<T> {
         Vector3::zeros()
     }
+
+    #[inline(always)]
+    fn is_uniform(&self) -> bool {
+        true
+    }
 }
 
 /// The same wind velocity (m/s) everywhere, of the model's background density.
@@ -175,6 +190,11 @@ impl<T: Real> AirField<T> for UniformWind<T> {
     #[inline(always)]
     fn velocity(&self, _x: &Vector3<T>) -> Vector3<T> {
         self.0
+    }
+
+    #[inline(always)]
+    fn is_uniform(&self) -> bool {
+        true
     }
 }
 

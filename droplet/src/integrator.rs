@@ -14,8 +14,9 @@
 use nalgebra::Vector3;
 
 use crate::air::AirField;
-use crate::drag::{DragLaw, DragScales, dispatch};
+use crate::drag::dispatch;
 use crate::error::{DropletError, positive};
+use crate::kernel::{Consts, Scratch, step_slices};
 use crate::model::Model;
 use crate::real::{Real, lit, to_f64};
 
@@ -87,225 +88,61 @@ impl Integrator {
         positive("time step (s)", to_f64(dt))?;
         let c = Consts::new(model, dt);
         let integ = *self;
-        dispatch!(model.law(), law => advance(integ, law, &c, air, x, v, d))
+        let mut s = Scratch::<T, 1>::new();
+        let (x, v, d) = (
+            std::slice::from_mut(x),
+            std::slice::from_mut(v),
+            std::slice::from_ref(&d),
+        );
+        dispatch!(model.law(), law => step_slices(integ, law, &c, air, x, v, d, &mut s))
     }
 }
 
-/// Step constants shared by all drops.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Consts<T> {
-    rho_p: T,
-    g: Vector3<T>,
-    g_eff: Vector3<T>,
-    dt: T,
-    /// 3 μ / (4 ρ_p): α = ca / D².
-    ca: T,
-    /// 1/μ.
-    inv_mu: T,
-    /// ρ_a/μ of the background air: β = cb D.
-    cb: T,
-    /// μ²/σ: We/Re² = cw / (ρ_a D).
-    cw: T,
-    /// μ²/(σ ρ_a) of the background air.
-    cw_bg: T,
-}
-
-impl<T: Real> Consts<T> {
-    pub(crate) fn new(model: &Model<T>, dt: T) -> Self {
-        let rho_a = model.air().density();
-        let rho_p = model.liquid().density();
-        let mu = model.air().viscosity();
-        let cw = mu * mu / model.liquid().surface_tension();
-        Self {
-            rho_p,
-            g: model.gravity(),
-            g_eff: model.reduced_gravity(rho_a),
-            dt,
-            ca: lit::<T>(0.75) * mu / rho_p,
-            inv_mu: T::one() / mu,
-            cb: rho_a / mu,
-            cw,
-            cw_bg: cw / rho_a,
-        }
-    }
-
-    /// Drag scales and reduced gravity of a drop of diameter `d` at `x` (`inv_d` = 1/d).
-    #[inline(always)]
-    fn local<A: AirField<T>>(
-        &self,
-        air: &A,
-        x: &Vector3<T>,
-        d: T,
-        inv_d: T,
-    ) -> Result<(DragScales<T>, Vector3<T>), DropletError> {
-        let alpha = self.ca * inv_d * inv_d;
-        match air.density(x) {
-            None => Ok((
-                DragScales {
-                    alpha,
-                    beta: self.cb * d,
-                    we_per_re2: self.cw_bg * inv_d,
-                },
-                self.g_eff,
-            )),
-            Some(r) => {
-                if r > T::zero() && r < self.rho_p {
-                    let sc = DragScales {
-                        alpha,
-                        beta: r * self.inv_mu * d,
-                        we_per_re2: self.cw * inv_d / r,
-                    };
-                    Ok((sc, self.g * (T::one() - r / self.rho_p)))
-                } else {
-                    Err(DropletError::InvalidParameter {
-                        field: "local air density from the air field (kg/m^3)",
-                        value: to_f64(r),
-                        allowed: format!(
-                            "finite, > 0 and < the drop density {} kg/m^3",
-                            to_f64(self.rho_p)
-                        ),
-                    })
-                }
-            }
-        }
-    }
-}
-
-/// φ₁(z) = (1 − e^{−z})/z and φ₂(z) = (1 − φ₁(z))/z for z ≥ 0, with e^{−z}; accurate to
-/// rounding for every z (Taylor series of φ₂ below z = 0.1; above, the closed forms lose at
-/// most 2ε/z² ≤ 2·10⁻¹⁴ relative to cancellation in f64).
+/// φ₁(z) = (1 − e^{−z})/z and φ₂(z) = (1 − φ₁(z))/z for z ≥ 0, given `e` = e^{−z}; returns
+/// (e, φ₁, φ₂). Accurate to rounding for every z (Taylor series of φ₂ below z = 0.1; above,
+/// the closed forms lose at most 2ε/z² ≤ 2·10⁻¹⁴ relative to cancellation in f64), plus the
+/// error of `e` amplified by at most e^{−z}/(1 − e^{−z}) ≤ 10 (z ≥ 0.1).
+///
+/// Both forms are computed and one is selected (no branch), so that the stepping loop
+/// vectorises; at z = 0 the unused closed form is NaN and is discarded.
 #[inline(always)]
+pub(crate) fn phi12_from<T: Real>(z: T, e: T) -> (T, T, T) {
+    // φ₂(z) = Σ_k (−z)^k / (k+2)!, 9 terms: truncation below 1e-16 for z < 0.1.
+    const C: [f64; 9] = [
+        1.0 / 2.0,
+        -1.0 / 6.0,
+        1.0 / 24.0,
+        -1.0 / 120.0,
+        1.0 / 720.0,
+        -1.0 / 5040.0,
+        1.0 / 40320.0,
+        -1.0 / 362880.0,
+        1.0 / 3628800.0,
+    ];
+    // Estrin's scheme: a short dependency chain instead of sequential multiply-adds.
+    let c = |i: usize| lit::<T>(C[i]);
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let q0 = (c(0) + c(1) * z) + (c(2) + c(3) * z) * z2;
+    let q1 = (c(4) + c(5) * z) + (c(6) + c(7) * z) * z2;
+    let p2s = q0 + (q1 + c(8) * z4) * z4;
+    let p1s = T::one() - z * p2s;
+    let iz = T::one() / z;
+    let p1c = (T::one() - e) * iz;
+    let p2c = (T::one() - p1c) * iz;
+    let series = z < lit(0.1);
+    (
+        e,
+        if series { p1s } else { p1c },
+        if series { p2s } else { p2c },
+    )
+}
+
+/// [`phi12_from`] with e^{−z} from the standard library's `exp`: the reference the stepping
+/// loop's [`crate::real::fast_exp`] version is tested against.
+#[cfg(test)]
 pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
-    let e = (-z).exp();
-    if z < lit(0.1) {
-        // φ₂(z) = Σ_k (−z)^k / (k+2)!, 9 terms: truncation below 1e-16 for z < 0.1.
-        const C: [f64; 9] = [
-            1.0 / 2.0,
-            -1.0 / 6.0,
-            1.0 / 24.0,
-            -1.0 / 120.0,
-            1.0 / 720.0,
-            -1.0 / 5040.0,
-            1.0 / 40320.0,
-            -1.0 / 362880.0,
-            1.0 / 3628800.0,
-        ];
-        // Estrin's scheme: a short dependency chain instead of sequential multiply-adds.
-        let c = |i: usize| lit::<T>(C[i]);
-        let z2 = z * z;
-        let z4 = z2 * z2;
-        let q0 = (c(0) + c(1) * z) + (c(2) + c(3) * z) * z2;
-        let q1 = (c(4) + c(5) * z) + (c(6) + c(7) * z) * z2;
-        let p2 = q0 + (q1 + c(8) * z4) * z4;
-        (e, T::one() - z * p2, p2)
-    } else {
-        let iz = T::one() / z;
-        let p1 = (T::one() - e) * iz;
-        (e, p1, (T::one() - p1) * iz)
-    }
-}
-
-/// One step of one drop.
-#[inline(always)]
-pub(crate) fn advance<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
-    integ: Integrator,
-    law: &L,
-    c: &Consts<T>,
-    air: &A,
-    x: &mut Vector3<T>,
-    v: &mut Vector3<T>,
-    d: T,
-) -> Result<(), DropletError> {
-    match integ {
-        Integrator::ExplicitEuler => explicit_euler(law, c, air, x, v, d),
-        Integrator::ImplicitEuler => implicit_euler(law, c, air, x, v, d),
-        Integrator::ExponentialMidpoint => exponential_midpoint(law, c, air, x, v, d),
-    }
-}
-
-/// Refuses a non-finite new state.
-#[inline(always)]
-fn check_finite<T: Real>(
-    integ: Integrator,
-    c: &Consts<T>,
-    x: &Vector3<T>,
-    v: &Vector3<T>,
-    d: T,
-) -> Result<(), DropletError> {
-    if (x.sum() + v.sum()).is_finite() {
-        Ok(())
-    } else {
-        Err(DropletError::Unstable {
-            integrator: integ.name(),
-            dt: to_f64(c.dt),
-            diameter: to_f64(d),
-        })
-    }
-}
-
-#[inline(always)]
-pub(crate) fn explicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
-    law: &L,
-    c: &Consts<T>,
-    air: &A,
-    x: &mut Vector3<T>,
-    v: &mut Vector3<T>,
-    d: T,
-) -> Result<(), DropletError> {
-    let (sc, g_eff) = c.local(air, x, d, T::one() / d)?;
-    let ua = air.velocity(x);
-    let w = ua - *v;
-    let k = sc.rate(law, w.norm());
-    let a = w * k + g_eff;
-    *x += *v * c.dt;
-    *v += a * c.dt;
-    check_finite(Integrator::ExplicitEuler, c, x, v, d)
-}
-
-#[inline(always)]
-pub(crate) fn implicit_euler<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
-    law: &L,
-    c: &Consts<T>,
-    air: &A,
-    x: &mut Vector3<T>,
-    v: &mut Vector3<T>,
-    d: T,
-) -> Result<(), DropletError> {
-    let (sc, g_eff) = c.local(air, x, d, T::one() / d)?;
-    let ua = air.velocity(x);
-    let b = *v - ua + g_eff * c.dt;
-    *v = ua + b * law.implicit_slip_ratio(b.norm(), c.dt, &sc);
-    *x += *v * c.dt;
-    check_finite(Integrator::ImplicitEuler, c, x, v, d)
-}
-
-#[inline(always)]
-pub(crate) fn exponential_midpoint<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
-    law: &L,
-    c: &Consts<T>,
-    air: &A,
-    x: &mut Vector3<T>,
-    v: &mut Vector3<T>,
-    d: T,
-) -> Result<(), DropletError> {
-    let h = c.dt * lit(0.5);
-    // Predictor: drag-implicit Euler over dt/2 with the air at x_n.
-    let inv_d = T::one() / d;
-    let (sc0, g0) = c.local(air, x, d, inv_d)?;
-    let ua0 = air.velocity(x);
-    let b = *v - ua0 + g0 * h;
-    let v_mid = ua0 + b * law.implicit_slip_ratio(b.norm(), h, &sc0);
-    let x_mid = *x + v_mid * h;
-    // Drag rate and air frozen at the midpoint; exact solution of the frozen linear equation.
-    let (scm, g_m) = c.local(air, &x_mid, d, inv_d)?;
-    let ua_m = air.velocity(&x_mid);
-    let k = scm.rate(law, (v_mid - ua_m).norm());
-    let (e, p1, p2) = phi12(k * c.dt);
-    let forcing = ua_m * k + g_m;
-    let v0 = *v;
-    *v = v0 * e + forcing * (c.dt * p1);
-    *x += (v0 * p1 + forcing * (c.dt * p2)) * c.dt;
-    check_finite(Integrator::ExponentialMidpoint, c, x, v, d)
+    phi12_from(z, (-z).exp())
 }
 
 #[cfg(test)]
@@ -343,5 +180,78 @@ mod tests {
         assert!((a1 - b1).abs() < 1e-14 && (a2 - b2).abs() < 3e-14);
         // φ₂(0) = 1/2, φ₁(0) = 1.
         assert_eq!(phi12(0.0f64), (1.0, 1.0, 0.5));
+    }
+
+    /// The stepping loop's φ functions, with e^{−z} from [`crate::real::fast_exp`], against
+    /// the reference [`phi12`] (the standard library's `exp`) for z from 0 to 10⁶ and beyond:
+    /// e within 1 ulp (f64) or 2 ulp (f32) where e^{−z} is normal and 0 below; φ₁ = (1 − e)/z and
+    /// φ₂ = (1 − φ₁)/z above the series switch z = 0.1 differ from the reference by the
+    /// propagated error of e, |δe|/z and |δe|/z² (|δe| ≤ ulp(e)), plus 4 ulp of rounding;
+    /// identical below the switch (there e is not used); never NaN.
+    #[test]
+    fn fast_phi_functions_match_the_reference() {
+        use crate::real::fast_exp;
+        let mut zs: Vec<f64> = vec![0.0, 1e-300, 0.1, 0.1f64.next_down(), 708.0, 708.5, 745.2];
+        zs.extend((0..=40_000).map(|i| 10f64.powf(-12.0 + 18.5 * i as f64 / 40_000.0)));
+        zs.extend((0..=10_000).map(|i| 0.05 + 0.1 * i as f64 / 10_000.0));
+        zs.extend([1e300, f64::MAX, f64::INFINITY]);
+        for &z in &zs {
+            let (e, p1, p2) = phi12_from(z, fast_exp(-z));
+            let (er, p1r, p2r) = phi12(z);
+            assert!(
+                !(e.is_nan() || p1.is_nan() || p2.is_nan()),
+                "NaN at z = {z}"
+            );
+            let ulp = |a: f64, b: f64| a.to_bits().abs_diff(b.to_bits());
+            if z <= 708.0 {
+                assert!(ulp(e, er) <= 1, "e at z = {z}: {e:e} vs {er:e}");
+            } else {
+                assert!(e == 0.0 && er < 3.4e-308, "e at z = {z}: {e:e}");
+            }
+            let eps = f64::EPSILON;
+            if z < 0.1 {
+                assert_eq!((p1, p2), (p1r, p2r), "z = {z}");
+            } else {
+                let de = eps * er;
+                assert!(
+                    (p1 - p1r).abs() <= de / z + 4.0 * eps * p1r,
+                    "phi1({z}): {p1:e} vs {p1r:e}"
+                );
+                assert!(
+                    (p2 - p2r).abs() <= de / (z * z) + 4.0 * eps * p2r,
+                    "phi2({z}): {p2:e} vs {p2r:e}"
+                );
+            }
+            let z32 = z as f32;
+            let (e32, q1, q2) = phi12_from(z32, fast_exp(-z32));
+            let (e32r, q1r, q2r) = phi12(z32);
+            assert!(
+                !(e32.is_nan() || q1.is_nan() || q2.is_nan()),
+                "f32 NaN at z = {z}"
+            );
+            let ulp32 = |a: f32, b: f32| a.to_bits().abs_diff(b.to_bits());
+            if z32 <= 86.9 {
+                assert!(
+                    ulp32(e32, e32r) <= 2,
+                    "f32 e at z = {z32}: {e32:e} vs {e32r:e}"
+                );
+            } else {
+                assert!(e32 == 0.0 && e32r < 1.8e-38, "f32 e at z = {z32}: {e32:e}");
+            }
+            let eps = f32::EPSILON;
+            if z32 < 0.1 {
+                assert_eq!((q1, q2), (q1r, q2r), "f32 z = {z32}");
+            } else {
+                let de = 2.0 * eps * e32r;
+                assert!(
+                    (q1 - q1r).abs() <= de / z32 + 4.0 * eps * q1r,
+                    "f32 phi1({z32}): {q1:e} vs {q1r:e}"
+                );
+                assert!(
+                    (q2 - q2r).abs() <= de / (z32 * z32) + 4.0 * eps * q2r,
+                    "f32 phi2({z32}): {q2:e} vs {q2r:e}"
+                );
+            }
+        }
     }
 }

@@ -94,6 +94,7 @@ pub mod drag;
 pub mod equations;
 mod error;
 pub mod integrator;
+mod kernel;
 mod model;
 mod real;
 mod spray;

@@ -6,7 +6,8 @@ use rayon::prelude::*;
 use crate::air::AirField;
 use crate::drag::{DragLaw, dispatch};
 use crate::error::{DropletError, finite, positive};
-use crate::integrator::{self, Consts, Integrator};
+use crate::integrator::Integrator;
+use crate::kernel::{BLOCK, Consts, Scratch, step_slices};
 use crate::model::Model;
 use crate::real::{Real, to_f64};
 
@@ -333,7 +334,8 @@ impl<T: Real> Spray<T> {
     }
 }
 
-/// The parallel loop, specialised for one drag law and one integrator.
+/// The parallel loop, specialised for one drag law and one integrator: fixed chunks of
+/// [`CHUNK`] drops per rayon task, each stepped block by block with its own scratch.
 fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     integ: Integrator,
     law: &L,
@@ -343,35 +345,11 @@ fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     vel: &mut [Vector3<T>],
     diam: &[T],
 ) -> Result<(), DropletError> {
-    match integ {
-        Integrator::ExplicitEuler => par_apply(pos, vel, diam, |x, v, d| {
-            integrator::explicit_euler(law, c, air, x, v, d)
-        }),
-        Integrator::ImplicitEuler => par_apply(pos, vel, diam, |x, v, d| {
-            integrator::implicit_euler(law, c, air, x, v, d)
-        }),
-        Integrator::ExponentialMidpoint => par_apply(pos, vel, diam, |x, v, d| {
-            integrator::exponential_midpoint(law, c, air, x, v, d)
-        }),
-    }
-}
-
-fn par_apply<T: Real, F>(
-    pos: &mut [Vector3<T>],
-    vel: &mut [Vector3<T>],
-    diam: &[T],
-    f: F,
-) -> Result<(), DropletError>
-where
-    F: Fn(&mut Vector3<T>, &mut Vector3<T>, T) -> Result<(), DropletError> + Sync,
-{
     pos.par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
         .zip(diam.par_chunks(CHUNK))
         .try_for_each(|((xs, vs), ds)| {
-            for ((x, v), d) in xs.iter_mut().zip(vs.iter_mut()).zip(ds.iter()) {
-                f(x, v, *d)?;
-            }
-            Ok(())
+            let mut s = Scratch::<T, BLOCK>::new();
+            step_slices(integ, law, c, air, xs, vs, ds, &mut s)
         })
 }

@@ -2,6 +2,7 @@
 
 mod analytic;
 mod bad_input;
+mod blocks;
 mod drag_laws;
 mod errata;
 mod integrators;
@@ -50,4 +51,19 @@ pub fn gunn_kinzer() -> Vec<(f64, f64)> {
             (f[1].parse().unwrap(), f[3].parse().unwrap())
         })
         .collect()
+}
+
+/// The drag laws the property tests use, by index (0 constant C_r = 0.44, 1 Stokes, 2
+/// Schiller–Naumann, 3–4 Clift–Gauvin, 5 Morrison, 6 deformed drop).
+pub fn properties_law(i: usize) -> waterfall_droplet::Drag<f64> {
+    use waterfall_droplet::{CliftGauvin, Drag};
+    match i {
+        0 => Drag::constant(0.44).unwrap(),
+        1 => Drag::Stokes,
+        2 => Drag::SchillerNaumann,
+        3 => Drag::CliftGauvin(CliftGauvin::classic()),
+        4 => Drag::CliftGauvin(CliftGauvin::barati()),
+        5 => Drag::Morrison,
+        _ => Drag::deformed(Drag::CliftGauvin(CliftGauvin::barati())),
+    }
 }
