@@ -1,5 +1,5 @@
 //! A uniform-grid cell list with counting sort and chunked CSR neighbour lists, written for the
-//! solver's inner loops (cell size h/2; a particle's neighbours lie in the 5^D cells around its
+//! solver's inner loops (cell size h; a particle's neighbours lie in the 3^D cells around its
 //! own, rows of cells farther than h skipped).
 //!
 //! When the particles' bounding box holds few enough cells (at most max(4 N, 2^22)) the cell index
@@ -66,9 +66,11 @@ impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
     }
 }
 
-/// Cells per query radius: cells of size h/2 cut the candidates tested per query to
-/// (5/2)^D h^D from 3^D h^D.
-const REACH: i64 = 2;
+/// Cells per query radius. Cells of size h/2 (REACH = 2) cut the candidates tested per query
+/// to (5/2)^D h^D from 3^D h^D, but a query then walks 25 short rows instead of 9 long ones:
+/// measured on the 64³ bench block, the step was no faster (search 47–59 ms against 46–48 ms)
+/// and the sort slower (more cells).
+const REACH: i64 = 1;
 const SPAN: usize = (2 * REACH + 1) as usize;
 
 impl<T: SolverFloat, const D: usize> CellList<T, D> {

@@ -695,25 +695,31 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             .unzip_into_vecs(&mut xs, &mut vs);
         let mut ids = self.fluid.id.clone();
 
-        // Sinks and domain exits.
-        let mut removed = Vec::new();
-        let mut keep = vec![true; n];
-        for i in 0..n {
-            let x = &xs[i];
-            let outside = (0..D).any(|k| x[k] < self.domain_min[k] || x[k] > self.domain_max[k]);
-            let hit = self
-                .sinks
-                .iter()
-                .enumerate()
-                .find_map(|(s, sink)| sink.test(x, &vs[i], t0, t1).map(|(t, p)| (s, t, p)));
-            let event = match (hit, outside) {
-                (Some((s, t, p)), _) => Some((RemovalCause::Sink(s), t, p)),
-                (None, true) => Some((RemovalCause::LeftDomain, t1, *x)),
-                _ => None,
-            };
-            if let Some((cause, time, position)) = event {
+        // Sinks and domain exits: tested in parallel, the (rare) events gathered in order.
+        let (domain_min, domain_max, sinks) = (&self.domain_min, &self.domain_max, &self.sinks);
+        let hits: Vec<(usize, RemovalCause, T, SVector<T, D>)> = xs
+            .par_iter()
+            .zip(vs.par_iter())
+            .enumerate()
+            .filter_map(|(i, (x, v))| {
+                let outside = (0..D).any(|k| x[k] < domain_min[k] || x[k] > domain_max[k]);
+                let hit = sinks
+                    .iter()
+                    .enumerate()
+                    .find_map(|(s, sink)| sink.test(x, v, t0, t1).map(|(t, p)| (s, t, p)));
+                match (hit, outside) {
+                    (Some((s, t, p)), _) => Some((i, RemovalCause::Sink(s), t, p)),
+                    (None, true) => Some((i, RemovalCause::LeftDomain, t1, *x)),
+                    _ => None,
+                }
+            })
+            .collect();
+        let mut keep = vec![true; if hits.is_empty() { 0 } else { n }];
+        let removed: Vec<RemovalEvent<T, D>> = hits
+            .into_iter()
+            .map(|(i, cause, time, position)| {
                 keep[i] = false;
-                removed.push(RemovalEvent {
+                RemovalEvent {
                     time,
                     position,
                     velocity: vs[i],
@@ -721,9 +727,9 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                     class: self.fluid.class[i],
                     id: ids[i],
                     cause,
-                });
-            }
-        }
+                }
+            })
+            .collect();
         if !removed.is_empty() {
             let mut w = 0;
             for i in 0..n {
