@@ -138,8 +138,33 @@ pub(crate) fn phi12_from<T: Real>(z: T, e: T) -> (T, T, T) {
     )
 }
 
+/// (e^{−z}, φ₁(z), φ₂(z)) for the stepping loop, z ≥ 0: e^{−z} by the branch-free
+/// [`crate::real::exp_q`] (within 1 ulp in f64); below z = 0.1 (where its reduced argument is
+/// −z itself), φ₂ is that exponential's own polynomial, φ₂(z) = q(−z) = Σ_k (−z)^k/(k+2)! to
+/// k = 11 (k = 5 in f32; truncation below 10⁻¹⁶, resp. 10⁻¹⁰, relative), and φ₁ = 1 − z φ₂;
+/// above, the closed forms of [`phi12_from`]. Both are computed and one selected (no branch).
+/// For other [`Real`] types: [`phi12_from`] with the type's `exp`.
+#[inline(always)]
+pub(crate) fn phi12_fast<T: Real>(z: T) -> (T, T, T) {
+    match crate::real::exp_q(-z) {
+        Some((e, q)) => {
+            let p1s = T::one() - z * q;
+            let iz = T::one() / z;
+            let p1c = (T::one() - e) * iz;
+            let p2c = (T::one() - p1c) * iz;
+            let series = z < lit(0.1);
+            (
+                e,
+                if series { p1s } else { p1c },
+                if series { q } else { p2c },
+            )
+        }
+        None => phi12_from(z, (-z).exp()),
+    }
+}
+
 /// [`phi12_from`] with e^{−z} from the standard library's `exp`: the reference the stepping
-/// loop's [`crate::real::fast_exp`] version is tested against.
+/// loop's [`phi12_fast`] is tested against.
 #[cfg(test)]
 pub(crate) fn phi12<T: Real>(z: T) -> (T, T, T) {
     phi12_from(z, (-z).exp())
@@ -182,21 +207,21 @@ mod tests {
         assert_eq!(phi12(0.0f64), (1.0, 1.0, 0.5));
     }
 
-    /// The stepping loop's φ functions, with e^{−z} from [`crate::real::fast_exp`], against
+    /// The stepping loop's φ functions, [`phi12_fast`], against
     /// the reference [`phi12`] (the standard library's `exp`) for z from 0 to 10⁶ and beyond:
     /// e within 1 ulp (f64) or 2 ulp (f32) where e^{−z} is normal and 0 below; φ₁ = (1 − e)/z and
     /// φ₂ = (1 − φ₁)/z above the series switch z = 0.1 differ from the reference by the
     /// propagated error of e, |δe|/z and |δe|/z² (|δe| ≤ ulp(e)), plus 4 ulp of rounding;
-    /// identical below the switch (there e is not used); never NaN.
+    /// below the switch (the exponential's polynomial against the 9-term series) within 2 ulp
+    /// (f64) or 4 ulp (f32); never NaN.
     #[test]
     fn fast_phi_functions_match_the_reference() {
-        use crate::real::fast_exp;
         let mut zs: Vec<f64> = vec![0.0, 1e-300, 0.1, 0.1f64.next_down(), 708.0, 708.5, 745.2];
         zs.extend((0..=40_000).map(|i| 10f64.powf(-12.0 + 18.5 * i as f64 / 40_000.0)));
         zs.extend((0..=10_000).map(|i| 0.05 + 0.1 * i as f64 / 10_000.0));
         zs.extend([1e300, f64::MAX, f64::INFINITY]);
         for &z in &zs {
-            let (e, p1, p2) = phi12_from(z, fast_exp(-z));
+            let (e, p1, p2) = phi12_fast(z);
             let (er, p1r, p2r) = phi12(z);
             assert!(
                 !(e.is_nan() || p1.is_nan() || p2.is_nan()),
@@ -210,7 +235,7 @@ mod tests {
             }
             let eps = f64::EPSILON;
             if z < 0.1 {
-                assert_eq!((p1, p2), (p1r, p2r), "z = {z}");
+                assert!(ulp(p1, p1r) <= 2 && ulp(p2, p2r) <= 2, "z = {z}: {p1} {p2}");
             } else {
                 let de = eps * er;
                 assert!(
@@ -223,7 +248,7 @@ mod tests {
                 );
             }
             let z32 = z as f32;
-            let (e32, q1, q2) = phi12_from(z32, fast_exp(-z32));
+            let (e32, q1, q2) = phi12_fast(z32);
             let (e32r, q1r, q2r) = phi12(z32);
             assert!(
                 !(e32.is_nan() || q1.is_nan() || q2.is_nan()),
@@ -240,7 +265,7 @@ mod tests {
             }
             let eps = f32::EPSILON;
             if z32 < 0.1 {
-                assert_eq!((q1, q2), (q1r, q2r), "f32 z = {z32}");
+                assert!(ulp32(q1, q1r) <= 4 && ulp32(q2, q2r) <= 4, "f32 z = {z32}");
             } else {
                 let de = 2.0 * eps * e32r;
                 assert!(

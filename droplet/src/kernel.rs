@@ -17,9 +17,9 @@ use nalgebra::Vector3;
 use crate::air::AirField;
 use crate::drag::{DragLaw, DragScales};
 use crate::error::DropletError;
-use crate::integrator::{Integrator, phi12_from};
+use crate::integrator::{Integrator, phi12_fast};
 use crate::model::Model;
-use crate::real::{Real, fast_exp, lit, to_f64};
+use crate::real::{Real, lit, to_f64};
 
 /// Lanes per block in the parallel loop (a block's scratch stays in the L1 cache).
 pub(crate) const BLOCK: usize = 64;
@@ -105,6 +105,18 @@ fn set<T: Real, const N: usize>(a: &mut Vec3Lanes<T, N>, i: usize, v: Vector3<T>
     a[0][i] = v.x;
     a[1][i] = v.y;
     a[2][i] = v.z;
+}
+
+#[inline(always)]
+fn get4<T: Real, const N: usize>(a: &[[T; N]; 4], i: usize) -> [T; 4] {
+    [a[0][i], a[1][i], a[2][i], a[3][i]]
+}
+
+#[inline(always)]
+fn set4<T: Real, const N: usize>(a: &mut [[T; N]; 4], i: usize, f: [T; 4]) {
+    for (k, fk) in f.into_iter().enumerate() {
+        a[k][i] = fk;
+    }
 }
 
 /// The air sampled at one point, in the form the arithmetic uses.
@@ -239,6 +251,8 @@ pub(crate) struct Scratch<T, const N: usize> {
     inv_d: [T; N],
     xm: Vec3Lanes<T, N>,
     vm: Vec3Lanes<T, N>,
+    /// The exponential midpoint's (k, e, φ₁, φ₂) per lane.
+    f: [[T; N]; 4],
     a0: AirLanes<T, N>,
     am: AirLanes<T, N>,
 }
@@ -253,6 +267,7 @@ impl<T: Real, const N: usize> Scratch<T, N> {
             inv_d: z,
             xm: [z; 3],
             vm: [z; 3],
+            f: [z; 4],
             a0: AirLanes::new(),
             am: AirLanes::new(),
         }
@@ -275,17 +290,15 @@ pub(crate) fn step_slices<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const
 ) -> Result<(), DropletError> {
     for ((xs, vs), ds) in pos.chunks_mut(N).zip(vel.chunks_mut(N)).zip(diam.chunks(N)) {
         let n = load(s, xs, vs, ds);
+        let (xs, vs) = (&mut xs[..n], &mut vs[..n]);
         let done = if air.is_uniform() {
-            uniform_block(integ, law, c, air, s, n)
+            uniform_block(integ, law, c, air, s, xs, vs)
         } else {
-            split_block(integ, law, c, air, s, n)
+            split_block(integ, law, c, air, s, xs, vs)
         };
-        match done {
-            Ok(()) => store(s, xs, vs, n),
-            Err((m, e)) => {
-                store(s, xs, vs, m);
-                return Err(e);
-            }
+        if let Err((m, e)) = done {
+            restore(s, xs, vs, m);
+            return Err(e);
         }
     }
     Ok(())
@@ -308,15 +321,15 @@ fn load<T: Real, const N: usize>(
     n
 }
 
-/// Writes lanes `0..m` of the scratch's new state back.
-#[inline(always)]
-fn store<T: Real, const N: usize>(
+/// Puts the old state (kept in the scratch) back into the drops from lane `m` on.
+#[cold]
+fn restore<T: Real, const N: usize>(
     s: &Scratch<T, N>,
     xs: &mut [Vector3<T>],
     vs: &mut [Vector3<T>],
     m: usize,
 ) {
-    for i in 0..m.min(N).min(xs.len()).min(vs.len()) {
+    for i in m..xs.len().min(vs.len()).min(N) {
         xs[i] = get(&s.x, i);
         vs[i] = get(&s.v, i);
     }
@@ -381,24 +394,36 @@ fn em_predict<T: Real, L: DragLaw<T> + ?Sized>(
     (x + v_mid * h, v_mid)
 }
 
-/// The exponential midpoint's step: drag rate and air frozen at the midpoint (`v_mid`, `am`),
-/// the frozen linear equation solved exactly over dt; returns (x_{n+1}, v_{n+1}).
+/// The exponential midpoint's drag rate frozen at the midpoint (`v_mid`, air `am`) and the
+/// exponential factors of the step: returns (k, e^{−k dt}, φ₁(k dt), φ₂(k dt)).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn em_finish<T: Real, L: DragLaw<T> + ?Sized>(
+fn em_rate<T: Real, L: DragLaw<T> + ?Sized>(
     law: &L,
     c: &Consts<T>,
-    x: Vector3<T>,
-    v: Vector3<T>,
     d: T,
     inv_d: T,
     v_mid: Vector3<T>,
     am: &AirSample<T>,
-) -> (Vector3<T>, Vector3<T>) {
+) -> [T; 4] {
     let sc = am.scales(c, d, inv_d);
     let k = sc.rate(law, (v_mid - am.u).norm());
     let z = k * c.dt;
-    let (e, p1, p2) = phi12_from(z, fast_exp(-z));
+    let (e, p1, p2) = phi12_fast(z);
+    [k, e, p1, p2]
+}
+
+/// The exponential midpoint's step: the linear equation dv/dt = −k v + (k u_a + g') with the
+/// rate and air frozen at the midpoint, solved exactly over dt from (x, v); returns
+/// (x_{n+1}, v_{n+1}). `f` is [`em_rate`]'s result.
+#[inline(always)]
+fn em_update<T: Real>(
+    c: &Consts<T>,
+    x: Vector3<T>,
+    v: Vector3<T>,
+    f: [T; 4],
+    am: &AirSample<T>,
+) -> (Vector3<T>, Vector3<T>) {
+    let [k, e, p1, p2] = f;
     let forcing = am.u * k + am.g_eff(c);
     let vn = v * e + forcing * (c.dt * p1);
     let xn = x + (v * p1 + forcing * (c.dt * p2)) * c.dt;
@@ -415,8 +440,10 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize
     c: &Consts<T>,
     air: &A,
     s: &mut Scratch<T, N>,
-    n: usize,
+    xs: &mut [Vector3<T>],
+    vs: &mut [Vector3<T>],
 ) -> Result<(), (usize, DropletError)> {
+    let n = xs.len().min(vs.len()).min(N);
     if n == 0 {
         return Ok(());
     }
@@ -425,11 +452,14 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize
         return Err((0, c.density_error(a.rho)));
     }
     let ok = match integ {
-        Integrator::ExplicitEuler => lanes(s, n, |x, v, d| explicit_euler(law, c, x, v, d, &a)),
-        Integrator::ImplicitEuler => lanes(s, n, |x, v, d| implicit_euler(law, c, x, v, d, &a)),
+        Integrator::ExplicitEuler => {
+            lanes(s, xs, vs, |x, v, d| explicit_euler(law, c, x, v, d, &a))
+        }
+        Integrator::ImplicitEuler => {
+            lanes(s, xs, vs, |x, v, d| implicit_euler(law, c, x, v, d, &a))
+        }
         Integrator::ExponentialMidpoint => {
-            // Two loops, as in the general case: one loop would not fit the SSE2 registers.
-            let n = n.min(N);
+            // Three loops, as in the general case: one loop would not fit the SSE2 registers.
             for i in 0..n {
                 let d = s.d[i];
                 let inv_d = T::one() / d;
@@ -437,13 +467,17 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize
                 let (_, vm) = em_predict(law, c, get(&s.x, i), get(&s.v, i), d, inv_d, &a);
                 set(&mut s.vm, i, vm);
             }
+            for i in 0..n {
+                let f = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &a);
+                set4(&mut s.f, i, f);
+            }
             let mut ok = true;
             for i in 0..n {
                 let (x, v) = (get(&s.x, i), get(&s.v, i));
-                let (xn, vn) = em_finish(law, c, x, v, s.d[i], s.inv_d[i], get(&s.vm, i), &a);
+                let (xn, vn) = em_update(c, x, v, get4(&s.f, i), &a);
                 ok &= finite(&xn, &vn);
-                set(&mut s.x, i, xn);
-                set(&mut s.v, i, vn);
+                xs[i] = xn;
+                vs[i] = vn;
             }
             ok
         }
@@ -451,23 +485,29 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize
     if ok {
         Ok(())
     } else {
-        Err(fail(integ, c, s, None, n))
+        Err(fail(integ, c, s, None, xs, vs))
     }
 }
 
-/// Applies `f` to the state of lanes `0..n`, in place; returns whether every new state is
-/// finite.
+/// Applies `f` to the state of every lane, writing the new state to the drops; returns
+/// whether every new state is finite.
 #[inline(always)]
-fn lanes<T: Real, const N: usize, F>(s: &mut Scratch<T, N>, n: usize, f: F) -> bool
+fn lanes<T: Real, const N: usize, F>(
+    s: &Scratch<T, N>,
+    xs: &mut [Vector3<T>],
+    vs: &mut [Vector3<T>],
+    f: F,
+) -> bool
 where
     F: Fn(Vector3<T>, Vector3<T>, T) -> (Vector3<T>, Vector3<T>),
 {
     let mut ok = true;
-    for i in 0..n.min(N) {
+    let n = xs.len().min(vs.len()).min(N);
+    for i in 0..n {
         let (xn, vn) = f(get(&s.x, i), get(&s.v, i), s.d[i]);
         ok &= finite(&xn, &vn);
-        set(&mut s.x, i, xn);
-        set(&mut s.v, i, vn);
+        xs[i] = xn;
+        vs[i] = vn;
     }
     ok
 }
@@ -482,9 +522,10 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize>(
     c: &Consts<T>,
     air: &A,
     s: &mut Scratch<T, N>,
-    n: usize,
+    xs: &mut [Vector3<T>],
+    vs: &mut [Vector3<T>],
 ) -> Result<(), (usize, DropletError)> {
-    let n = n.min(N);
+    let n = xs.len().min(vs.len()).min(N);
     let ok0 = s.a0.sample(c, air, &s.x, n);
     let mut ok = ok0;
     match integ {
@@ -498,8 +539,8 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize>(
                     implicit_euler(law, c, x, v, d, &a)
                 };
                 ok &= finite(&xn, &vn);
-                set(&mut s.x, i, xn);
-                set(&mut s.v, i, vn);
+                xs[i] = xn;
+                vs[i] = vn;
             }
         }
         Integrator::ExponentialMidpoint => {
@@ -523,41 +564,31 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, const N: usize>(
             }
             ok &= s.am.sample(c, air, &s.xm, n);
             for i in 0..n {
+                let f = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &s.am.get(i));
+                set4(&mut s.f, i, f);
+            }
+            for i in 0..n {
                 let (x, v) = (get(&s.x, i), get(&s.v, i));
-                let (xn, vn) = em_finish(
-                    law,
-                    c,
-                    x,
-                    v,
-                    s.d[i],
-                    s.inv_d[i],
-                    get(&s.vm, i),
-                    &s.am.get(i),
-                );
+                let (xn, vn) = em_update(c, x, v, get4(&s.f, i), &s.am.get(i));
                 ok &= finite(&xn, &vn);
-                set(&mut s.x, i, xn);
-                set(&mut s.v, i, vn);
+                xs[i] = xn;
+                vs[i] = vn;
             }
         }
     }
     if ok {
         Ok(())
     } else {
-        Err(fail(
-            integ,
-            c,
-            s,
-            Some(integ == Integrator::ExponentialMidpoint),
-            n,
-        ))
+        let mid = integ == Integrator::ExponentialMidpoint;
+        Err(fail(integ, c, s, Some(mid), xs, vs))
     }
 }
 
 /// After a failed block: the first lane refused by a drop-by-drop loop — a local density out
 /// of range at x_n, then at the midpoint (`sampled` = `Some(true)`; `None` for a uniform
-/// field, checked before), or a non-finite new state. Returns how many lanes to write back
-/// (those before it, and a non-finite lane itself, as a drop-by-drop loop leaves it) and the
-/// error.
+/// field, checked before), or a non-finite new state (in `xs`, `vs`). Returns how many lanes
+/// keep their new state (those before it, and a non-finite lane itself, as a drop-by-drop loop
+/// leaves it) and the error.
 #[cold]
 #[inline(never)]
 fn fail<T: Real, const N: usize>(
@@ -565,9 +596,11 @@ fn fail<T: Real, const N: usize>(
     c: &Consts<T>,
     s: &Scratch<T, N>,
     sampled: Option<bool>,
-    n: usize,
+    xs: &[Vector3<T>],
+    vs: &[Vector3<T>],
 ) -> (usize, DropletError) {
-    for i in 0..n.min(N) {
+    let n = xs.len().min(vs.len()).min(N);
+    for i in 0..n {
         if let Some(mid) = sampled {
             if !c.density_ok(s.a0.rho[i]) {
                 return (i, c.density_error(s.a0.rho[i]));
@@ -576,7 +609,7 @@ fn fail<T: Real, const N: usize>(
                 return (i, c.density_error(s.am.rho[i]));
             }
         }
-        if !finite(&get(&s.x, i), &get(&s.v, i)) {
+        if !finite(&xs[i], &vs[i]) {
             return (i + 1, c.unstable(integ, s.d[i]));
         }
     }

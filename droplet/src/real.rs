@@ -25,21 +25,22 @@ pub(crate) fn to_f64<T: Real>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }
 
-/// e^x for the stepping loop: branch-free, so that a loop calling it vectorises (the
-/// standard library's `exp` is a call into libm, which stops LLVM vectorising the loop).
-///
-/// `f64` and `f32` get [`exp_f64`] and [`exp_f32`]; any other [`Real`] type its own `exp`. The
-/// type test is resolved at compile time.
+/// e^x for the stepping loop, branch-free so that a loop calling it vectorises (the standard
+/// library's `exp` is a call into libm, which stops LLVM vectorising the loop), with the
+/// polynomial q of its reduced argument r (e^r = 1 + r + r² q(r)), for
+/// [`crate::integrator::phi12_fast`]: where |x| < ln 2 / 2, r = x exactly and
+/// q(x) = (e^x − 1 − x)/x² = φ₂(−x), with no cancellation. `f64` and `f32` only; `None` for
+/// other types. The type test is resolved at compile time.
 #[inline(always)]
-pub(crate) fn fast_exp<T: Real>(x: T) -> T {
+pub(crate) fn exp_q<T: Real>(x: T) -> Option<(T, T)> {
     if TypeId::of::<T>() == TypeId::of::<f64>() {
-        lit(exp_f64(to_f64_unchecked(x)))
+        let (y, q) = exp_q_f64(to_f64_unchecked(x));
+        Some((lit(y), lit(q)))
     } else if TypeId::of::<T>() == TypeId::of::<f32>() {
-        // T → f64 → f32 and back are exact for an f32 (and compile to nothing).
-        let x32 = to_f64_unchecked(x) as f32;
-        lit(f64::from(exp_f32(x32)))
+        let (y, q) = exp_q_f32(to_f64_unchecked(x) as f32);
+        Some((lit(f64::from(y)), lit(f64::from(q))))
     } else {
-        x.exp()
+        None
     }
 }
 
@@ -60,7 +61,14 @@ fn to_f64_unchecked<T: Real>(x: T) -> f64 {
 /// so only floating-point adds and 64-bit integer shifts are used (all in SSE2); the result is
 /// (2p)·2^(n−1), which keeps n − 1 + 1023 inside the exponent field for every n used.
 #[inline(always)]
+#[cfg(test)]
 pub(crate) fn exp_f64(x: f64) -> f64 {
+    exp_q_f64(x).0
+}
+
+/// [`exp_f64`] and q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 11) of the reduced argument r.
+#[inline(always)]
+fn exp_q_f64(x: f64) -> (f64, f64) {
     const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // fdlibm: 32 trailing zero bits
     const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
     const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
@@ -98,20 +106,28 @@ pub(crate) fn exp_f64(x: f64) -> f64 {
     // 2^(n−1): n − 1 + 1023 in the exponent field (the low bits of kd hold n); 2p is exact.
     let scale = f64::from_bits(kd.to_bits().wrapping_add(1022) << 52);
     let y = (p + p) * scale;
-    if x < LO {
+    let y = if x < LO {
         0.0
     } else if x > HI {
         f64::INFINITY
     } else {
         y
-    }
+    };
+    (y, q)
 }
 
 /// e^x in `f32`, within 2 ulp for −86.9 ≤ x ≤ 88.72; 0 below −86.9 (e^x < 1.8·10⁻³⁸), +∞ where
 /// e^x overflows, NaN for NaN. As [`exp_f64`] with ln 2 split for `f32`, the 1.5·2²³ shift and the
 /// Taylor polynomial to degree 7 (truncation ≤ 8·10⁻⁹ relative).
 #[inline(always)]
+#[cfg(test)]
 pub(crate) fn exp_f32(x: f32) -> f32 {
+    exp_q_f32(x).0
+}
+
+/// [`exp_f32`] and q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 5) of the reduced argument r.
+#[inline(always)]
+fn exp_q_f32(x: f32) -> (f32, f32) {
     const LN2_HI: f32 = 0.693_359_375; // 0x3f318000: 9 significant bits
     const LN2_LO: f32 = -2.121_944_4e-4;
     const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23
@@ -135,13 +151,14 @@ pub(crate) fn exp_f32(x: f32) -> f32 {
     let p = 1.0 + (r + r2 * q);
     let scale = f32::from_bits(kd.to_bits().wrapping_add(126) << 23);
     let y = (p + p) * scale;
-    if x < LO {
+    let y = if x < LO {
         0.0
     } else if x > HI {
         f32::INFINITY
     } else {
         y
-    }
+    };
+    (y, q)
 }
 
 #[cfg(test)]
@@ -240,10 +257,15 @@ mod tests {
         println!("exp_f32: worst {worst} ulp");
     }
 
-    /// The generic entry point picks the right one and falls back to `exp` for no other type.
+    /// The generic entry point picks the right one; q is (e^x − 1 − x)/x² where r = x.
     #[test]
-    fn fast_exp_dispatches_on_the_type() {
-        assert_eq!(fast_exp(-0.3f64), exp_f64(-0.3));
-        assert_eq!(fast_exp(-0.3f32), exp_f32(-0.3));
+    fn exp_q_dispatches_on_the_type() {
+        let (y, q) = exp_q(-0.3f64).unwrap();
+        assert_eq!(y, exp_f64(-0.3));
+        let exact = ((-0.3f64).exp_m1() + 0.3) / 0.09;
+        assert!((q - exact).abs() < 4e-16 * exact, "{q} vs {exact}");
+        let (y, q) = exp_q(-0.3f32).unwrap();
+        assert_eq!(y, exp_f32(-0.3));
+        assert!((f64::from(q) - exact).abs() < 4e-7 * exact);
     }
 }
