@@ -30,6 +30,9 @@ fn cpu() -> f64 {
     ns as f64 * 1e-9
 }
 
+/// A phase's name and how to read its time from the timings.
+type Phase = (&'static str, fn(&StepTimings) -> f64);
+
 fn run<T: Real>(steps: usize, side: usize) {
     let mut s = block::block_of::<T>(side);
     let n = s.len();
@@ -49,7 +52,7 @@ fn run<T: Real>(steps: usize, side: usize) {
     );
     // Mean and minimum over the steps of each phase (the minimum is the least disturbed by
     // other work on a shared machine).
-    let phases: [(&str, fn(&StepTimings) -> f64); 7] = [
+    let phases: [Phase; 7] = [
         ("drift, sinks, emit", |t| t.drift_sinks_emit),
         ("sort", |t| t.sort),
         ("neighbours + density", |t| t.neighbours_density),

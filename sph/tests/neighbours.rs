@@ -109,6 +109,10 @@ proptest! {
     fn searches_match_with_arbitrary_h(pts in cloud::<3>(1.0, 120), h in 0.05f64..3.0, off in -100.0f64..100.0) {
         let shifted: Vec<SVector<f64, 3>> = pts.iter().map(|p| p.add_scalar(off)).collect();
         assert_all_agree::<f64, 3>(&shifted, &shifted[..1], h);
+        // The same in f32, far from the origin: the cell coordinates carry rounding
+        // errors of about 1e-7 × 1e4 h, which the cells' margin must absorb.
+        let far: Vec<SVector<f32, 3>> = pts.iter().map(|p| p.add_scalar(off * 100.0).cast::<f32>()).collect();
+        assert_all_agree::<f32, 3>(&far, &far[..1], h as f32);
     }
 }
 
@@ -134,8 +138,9 @@ fn distance_exactly_h_is_excluded() {
     }
 }
 
-/// A sparse cloud spanning 10⁶ h: the grid is enlarged (cells > h) and the
-/// answer is still exact.
+/// A sparse cloud spanning 10⁶ h: the cells are hashed (a dense grid would
+/// need 10¹⁸ cells), stay of edge h plus the rounding margin, and the answer is
+/// still exact.
 #[test]
 fn sparse_wide_cloud_is_exact() {
     let mut pts = Vec::new();
@@ -154,8 +159,8 @@ fn sparse_wide_cloud_is_exact() {
     assert_all_agree::<f64, 3>(&pts, &pts[..3], 1.0);
     let mut c = CellList::<f64, 3>::new();
     c.build(&pts, 1.0).unwrap();
-    assert!(c.cell_size() > 1.0);
-    assert!(c.dims().iter().product::<usize>() <= 4096 * 2);
+    assert!(c.is_hashed());
+    assert!(c.cell_size() > 1.0 && c.cell_size() < 1.0 + 1e-6);
 }
 
 #[test]

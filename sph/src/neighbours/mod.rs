@@ -1,9 +1,10 @@
 //! Fixed-radius neighbour search behind one interface, [`NeighbourSearch`].
 //!
 //! Three implementations return **exactly the same sets**:
-//! - [`CellList`]: a uniform grid of cells of edge ≥ h, particles sorted by
-//!   cell with a counting sort, queries in parallel (rayon) over the 3^(D−1)
-//!   contiguous rows of neighbouring cells;
+//! - [`CellList`]: a uniform grid of cells of edge h (plus a rounding margin),
+//!   particles sorted by cell with a counting sort, queries in parallel (rayon)
+//!   over the 3^(D−1) contiguous rows of neighbouring cells, or over 3^D hashed
+//!   buckets for a sparse cloud in a large box; the solver runs the same code;
 //! - [`KdTree`]: kiddo 6's `ImmutableKdTree` (radius queries in h²);
 //! - [`BruteForce`]: the O(N²) reference, for tests.
 //!
@@ -30,6 +31,7 @@
 
 mod brute;
 mod cell_list;
+pub(crate) mod grid;
 mod kd_tree;
 
 pub use brute::BruteForce;

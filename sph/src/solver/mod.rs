@@ -70,7 +70,6 @@ mod emitter;
 mod eos;
 mod error;
 mod float;
-mod grid;
 mod params;
 mod scene;
 mod sink;

@@ -13,10 +13,10 @@ use super::emitter::EmitterState;
 use super::eos::TaitEos;
 use super::error::{SolverError, StabilityLimit};
 use super::float::{Kernels, SolverFloat, lit, to_f64};
-use super::grid::{CHUNK, CellList, NeighbourChunk, neighbour_lists, neighbour_lists_sum};
 use super::params::{DragScope, SolverParams, Viscosity};
 use super::scene::Scene;
 use super::sink::{RemovalCause, RemovalEvent, Sink};
+use crate::neighbours::grid::{CHUNK, Grid, NeighbourChunk, neighbour_lists, neighbour_lists_sum};
 
 /// How the step size is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,10 +154,10 @@ pub struct Solver<T: SolverFloat, const D: usize> {
     domain_max: SVector<T, D>,
     boundary: Vec<SVector<T, D>>,
     psi: Vec<T>,
-    bgrid: CellList<T, D>,
+    bgrid: Grid<T, D>,
     fluid: Fluid<T, D>,
     next: Fluid<T, D>,
-    fgrid: CellList<T, D>,
+    fgrid: Grid<T, D>,
     fnb: Vec<NeighbourChunk>,
     bnb: Vec<NeighbourChunk>,
     fsum: Vec<T>,
@@ -225,11 +225,11 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         for w in &scene.walls {
             w.sample(dx, layers, &mut boundary)?;
         }
-        let (mut bgrid, perm) = CellList::build(&boundary, h);
+        let (mut bgrid, perm) = Grid::build(&boundary, h);
         bgrid.build_near_mask();
         let boundary: Vec<_> = perm.iter().map(|&i| boundary[i as usize]).collect();
         let mut bself = Vec::new();
-        neighbour_lists(&bgrid, &boundary, &boundary, kernels.h2, false, &mut bself);
+        neighbour_lists(&bgrid, &boundary, kernels.h2, false, None, &mut bself);
         let psi: Vec<T> = boundary
             .par_chunks(CHUNK)
             .zip(bself.par_iter())
@@ -304,7 +304,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             bgrid,
             fluid: Fluid::default(),
             next: Fluid::default(),
-            fgrid: CellList::default(),
+            fgrid: Grid::default(),
             fnb: Vec::new(),
             bnb: Vec::new(),
             fsum: Vec::new(),
@@ -349,7 +349,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     /// neighbour lists.
     fn sort_into_next(&mut self, xs: &[SVector<T, D>], vs: &[SVector<T, D>], ids: &[u64]) {
         let t0 = Instant::now();
-        let (grid, perm) = CellList::build(xs, self.kernels.h);
+        let (grid, perm) = Grid::build(xs, self.kernels.h);
         let n = xs.len();
         self.next.resize(n);
         self.next
@@ -373,7 +373,6 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         neighbour_lists_sum(
             &self.fgrid,
             &self.next.x,
-            &self.next.x,
             k.h2,
             true,
             &mut self.fnb,
@@ -383,7 +382,6 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let psi = &self.psi;
         neighbour_lists_sum(
             &self.bgrid,
-            &self.boundary,
             &self.next.x,
             k.h2,
             false,

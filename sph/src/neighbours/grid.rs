@@ -1,6 +1,6 @@
-//! A uniform-grid cell list with counting sort and chunked CSR neighbour lists, written for the
-//! solver's inner loops (cell size h; a particle's neighbours lie in the 3^D cells around its
-//! own, rows of cells farther than h skipped).
+//! The uniform-grid engine behind [`super::CellList`] and the solver: counting sort and chunked
+//! CSR neighbour lists (cell size h plus a rounding margin; a particle's neighbours lie in the
+//! 3^D cells around its own, rows of cells farther than h skipped).
 //!
 //! When the particles' bounding box holds few enough cells (at most max(4 N, 2^22)) the cell index
 //! is the row-major index in that box, so the particles sorted by cell are also sorted in space
@@ -12,25 +12,41 @@
 use nalgebra::SVector;
 use rayon::prelude::*;
 
-use super::float::{SolverFloat, lit, to_f64};
+use crate::Real as SolverFloat;
+
+#[inline(always)]
+fn lit<T: SolverFloat>(x: f64) -> T {
+    T::of(x)
+}
+
+#[inline(always)]
+fn to_f64<T: SolverFloat>(x: T) -> f64 {
+    x.to_f64()
+}
 
 /// Particles per chunk of the parallel loops and of the chunked CSR.
 pub(crate) const CHUNK: usize = 1024;
 
 #[derive(Debug, Clone)]
-pub(crate) struct CellList<T: SolverFloat, const D: usize> {
+pub(crate) struct Grid<T: SolverFloat, const D: usize> {
     origin: SVector<T, D>,
     inv_cell: T,
     dims: [i64; D],
     hashed: bool,
     mask: usize,
-    /// Query radius h, m (the cell size is h / REACH).
-    radius: T,
+    /// Squared pruning radius (h + δ)², m², with δ a bound on the rounding error of the cell
+    /// coordinates (in m): rows and cells are skipped only when farther than h + δ, so that
+    /// rounding can never hide a neighbour; the final test is the exact `r² < h²`.
+    prune2: T,
     /// Bucket b holds sorted particles `starts[b]..starts[b + 1]`.
     starts: Vec<u32>,
     /// Optional (row-major mode): whether any particle lies in the (2R+1)^D block of cells
     /// around each cell; lets a query far from every particle return at once.
     near: Vec<bool>,
+    /// The sorted points' coordinates, one array per axis, m: a structure of arrays, so that
+    /// the distance test of a run of candidates loads each coordinate once (in f32, the
+    /// 12-byte vectors of an array of structures were read with shuffles, 1.6× slower).
+    coords: [Vec<T>; D],
 }
 
 /// `floor(x)` as an integer without a libm call (x86-64 without SSE4.1 has no rounding
@@ -51,17 +67,18 @@ fn hash<const D: usize>(c: &[i64; D], mask: usize) -> usize {
     (h as usize) & mask
 }
 
-impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
+impl<T: SolverFloat, const D: usize> Default for Grid<T, D> {
     fn default() -> Self {
-        CellList {
+        Grid {
             origin: SVector::zeros(),
             inv_cell: T::one(),
             dims: [1; D],
             hashed: false,
             mask: 0,
-            radius: T::one(),
+            prune2: T::one(),
             starts: Vec::new(),
             near: Vec::new(),
+            coords: std::array::from_fn(|_| Vec::new()),
         }
     }
 }
@@ -73,7 +90,7 @@ impl<T: SolverFloat, const D: usize> Default for CellList<T, D> {
 const REACH: i64 = 1;
 const SPAN: usize = (2 * REACH + 1) as usize;
 
-impl<T: SolverFloat, const D: usize> CellList<T, D> {
+impl<T: SolverFloat, const D: usize> Grid<T, D> {
     #[inline(always)]
     fn cell_of(&self, x: &SVector<T, D>) -> [i64; D] {
         let mut c = [0i64; D];
@@ -104,7 +121,6 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
     /// Builds the list for `points` and returns the permutation `perm` (sorted position k holds
     /// original particle `perm[k]`). The caller must reorder its arrays by `perm`.
     pub fn build(points: &[SVector<T, D>], radius: T) -> (Self, Vec<u32>) {
-        let cell = radius / lit(REACH as f64);
         let n = points.len();
         let (lo, hi) = points
             .par_iter()
@@ -126,15 +142,27 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                 },
                 |(a, b), (c, d)| (a.inf(&c), b.sup(&d)),
             );
-        let mut list = CellList {
+        // The rounding error of a computed cell coordinate (x − origin)/cell is a few ε of its
+        // size, in cell units: δ bounds it (in m) over the box and a margin of queries around it.
+        let extent = if n == 0 {
+            0.0
+        } else {
+            (0..D).fold(0.0f64, |a, k| a.max(to_f64(hi[k] - lo[k])))
+        };
+        let eps = to_f64(T::default_epsilon());
+        let delta = 8.0 * eps * (extent / to_f64(radius) + 4.0) * to_f64(radius);
+        let cell = lit::<T>((to_f64(radius) + 2.0 * delta) / REACH as f64);
+        let prune = lit::<T>(to_f64(radius) + delta);
+        let mut list = Grid {
             origin: if n == 0 { SVector::zeros() } else { lo },
             inv_cell: T::one() / cell,
             dims: [1; D],
             hashed: false,
             mask: 0,
-            radius,
+            prune2: prune * prune,
             starts: Vec::new(),
             near: Vec::new(),
+            coords: std::array::from_fn(|_| Vec::new()),
         };
         let mut total: f64 = 1.0;
         if n > 0 {
@@ -171,7 +199,24 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
             *slot += 1;
         }
         list.starts = starts;
+        list.coords =
+            std::array::from_fn(|k| perm.par_iter().map(|&i| points[i as usize][k]).collect());
         (list, perm)
+    }
+
+    /// The edge of a cell, m.
+    pub fn cell_size(&self) -> T {
+        T::one() / self.inv_cell
+    }
+
+    /// Cells along each axis of the points' bounding box.
+    pub fn dims(&self) -> [usize; D] {
+        std::array::from_fn(|k| self.dims[k] as usize)
+    }
+
+    /// Whether the cells are hashed (a sparse cloud in a large box).
+    pub fn is_hashed(&self) -> bool {
+        self.hashed
     }
 
     /// Builds the "near" mask (row-major mode only; a no-op when hashed). Worth it for a static
@@ -232,7 +277,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
         }
         let c = self.cell_of(x);
         let cell = T::one() / self.inv_cell;
-        let r2 = self.radius * self.radius;
+        let r2 = self.prune2;
         // Squared distance from x to the slab of cell index `ci` on axis k.
         let gap2 = |k: usize, ci: i64| -> T {
             let lo = self.origin[k] + lit::<T>(ci as f64) * cell;
@@ -281,7 +326,7 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
                     lo += (gaps[0][o] >= rest) as usize;
                     hi -= (gaps[0][SPAN - 1 - o] >= rest) as usize;
                 }
-                let empty = !(rest > T::zero());
+                let empty = rest <= T::zero(); // NaN cannot occur: gaps and radii are finite
                 let lo0 = (c[0] + lo as i64 - REACH).max(0);
                 let hi0 = (c[0] + hi as i64 - REACH).min(self.dims[0] - 1);
                 if lo0 > hi0 {
@@ -324,6 +369,48 @@ impl<T: SolverFloat, const D: usize> CellList<T, D> {
     }
 }
 
+/// Candidates tested per block: distances are computed for a block at once (vectorised), then
+/// the hits are compacted without branches.
+const BLOCK: usize = 32;
+
+/// Appends to `out` the names `id(j)` of the points `j` of the run `s..e` of sorted points with
+/// `|q − x_j|² < h2` and `j ≠ skip`, in order —
+/// the same arithmetic as [`super::is_neighbour`] (sum over axes in order, strict `<`).
+#[inline(always)]
+fn scan_run<T: SolverFloat, const D: usize>(
+    coords: &[Vec<T>; D],
+    s: usize,
+    e: usize,
+    q: &SVector<T, D>,
+    h2: T,
+    skip: usize,
+    id: &impl Fn(usize) -> u32,
+    out: &mut Vec<u32>,
+) {
+    let mut off = s;
+    while off < e {
+        let m = (e - off).min(BLOCK);
+        let mut d2 = [T::zero(); BLOCK];
+        for k in 0..D {
+            let qk = q[k];
+            for (acc, &x) in d2[..m].iter_mut().zip(&coords[k][off..off + m]) {
+                let d = qk - x;
+                *acc += d * d;
+            }
+        }
+        // Branch-free compaction of the hits (a branch per candidate mispredicts often).
+        let mut hits = [0u32; BLOCK];
+        let mut cnt = 0;
+        for (t, &r2) in d2[..m].iter().enumerate() {
+            let j = off + t;
+            hits[cnt & (BLOCK - 1)] = id(j);
+            cnt += ((r2 < h2) & (j != skip)) as usize;
+        }
+        out.extend_from_slice(&hits[..cnt]);
+        off += m;
+    }
+}
+
 /// Neighbour lists of a chunk of `CHUNK` consecutive query particles, in CSR form.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct NeighbourChunk {
@@ -339,41 +426,14 @@ impl NeighbourChunk {
     }
 }
 
-/// Fills `chunks` with, for every query point, the indices of the `points` (sorted as `list`)
-/// closer than `sqrt(h2)`; `skip_self` drops index == query index (queries == points).
-pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
-    list: &CellList<T, D>,
-    points: &[SVector<T, D>],
+/// Runs `row(me, x, index)` for every query `x` (global index `me`) in parallel chunks of
+/// `CHUNK`; `row` appends the query's neighbours to `index` and returns its sum, written to
+/// `sums[me]` when `sums` is not empty.
+fn drive<T: SolverFloat, const D: usize>(
     queries: &[SVector<T, D>],
-    h2: T,
-    skip_self: bool,
-    chunks: &mut Vec<NeighbourChunk>,
-) {
-    let mut unused = Vec::new();
-    neighbour_lists_sum(
-        list,
-        points,
-        queries,
-        h2,
-        skip_self,
-        chunks,
-        &mut unused,
-        |_, _| T::zero(),
-    );
-}
-
-/// As [`neighbour_lists`], and also `sums[q] = Σ_j weight(j, r²_qj)` over the neighbours found
-/// (the density sum fused into the search: the candidates are in cache already). With an empty
-/// `sums` nothing is summed.
-pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
-    list: &CellList<T, D>,
-    points: &[SVector<T, D>],
-    queries: &[SVector<T, D>],
-    h2: T,
-    skip_self: bool,
     chunks: &mut Vec<NeighbourChunk>,
     sums: &mut [T],
-    weight: impl Fn(usize, T) -> T + Sync,
+    row: impl Fn(usize, &SVector<T, D>, &mut Vec<u32>) -> T + Sync,
 ) {
     let nchunks = queries.len().div_ceil(CHUNK);
     chunks.resize_with(nchunks, NeighbourChunk::default);
@@ -390,28 +450,89 @@ pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
             chunk.offsets.clear();
             chunk.index.clear();
             chunk.offsets.push(0);
-            let base = ci * CHUNK;
             for (q, x) in qs.iter().enumerate() {
-                let me = base + q;
-                let mut sum = T::zero();
-                if list.maybe_near(x) {
-                    list.for_each_range(x, |s, e| {
-                        for (j, p) in points[s..e].iter().enumerate() {
-                            let j = s + j;
-                            let r2 = (x - p).norm_squared();
-                            if r2 < h2 && !(skip_self && j == me) {
-                                chunk.index.push(j as u32);
-                                if summing {
-                                    sum += weight(j, r2);
-                                }
-                            }
-                        }
-                    });
-                }
-                out[q] = sum;
+                out[q] = row(ci * CHUNK + q, x, &mut chunk.index);
                 chunk.offsets.push(chunk.index.len() as u32);
             }
         });
+}
+
+/// Fills `chunks` with, for every query point, the indices of the sorted points closer than
+/// `sqrt(h2)`; `skip_self` drops index == query index (queries == points). With `rename`, a
+/// sorted index `j` is written as `rename[j]` (the caller's original order).
+///
+/// The scan computes the distances of a block of candidates at once and compacts the hits
+/// without branches ([`scan_run`]); measured on the public 64³ bench it beat a branch per
+/// candidate, while in the solver, whose search also sums the density, the branch was faster
+/// (fewer instructions: [`neighbour_lists_sum`]).
+pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
+    list: &Grid<T, D>,
+    queries: &[SVector<T, D>],
+    h2: T,
+    skip_self: bool,
+    rename: Option<&[u32]>,
+    chunks: &mut Vec<NeighbourChunk>,
+) {
+    match rename {
+        Some(r) => lists_named(list, queries, h2, skip_self, |j| r[j], chunks),
+        None => lists_named(list, queries, h2, skip_self, |j| j as u32, chunks),
+    }
+}
+
+/// [`neighbour_lists`] with the names `id(j)` of the sorted points `j`.
+fn lists_named<T: SolverFloat, const D: usize>(
+    list: &Grid<T, D>,
+    queries: &[SVector<T, D>],
+    h2: T,
+    skip_self: bool,
+    id: impl Fn(usize) -> u32 + Sync,
+    chunks: &mut Vec<NeighbourChunk>,
+) {
+    drive(queries, chunks, &mut [], |me, x, index| {
+        if list.maybe_near(x) {
+            let skip = if skip_self { me } else { usize::MAX };
+            list.for_each_range(x, |s, e| {
+                scan_run(&list.coords, s, e, x, h2, skip, &id, index)
+            });
+        }
+        T::zero()
+    });
+}
+
+/// As [`neighbour_lists`] (without renaming), and also `sums[q] = Σ_j weight(j, r²_qj)` over
+/// the neighbours found (the density sum fused into the search: the candidates are in cache
+/// already). With an empty `sums` nothing is summed.
+pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
+    list: &Grid<T, D>,
+    queries: &[SVector<T, D>],
+    h2: T,
+    skip_self: bool,
+    chunks: &mut Vec<NeighbourChunk>,
+    sums: &mut [T],
+    weight: impl Fn(usize, T) -> T + Sync,
+) {
+    drive(queries, chunks, sums, |me, x, index| {
+        let mut sum = T::zero();
+        if list.maybe_near(x) {
+            list.for_each_range(x, |s, e| {
+                let c: [&[T]; D] = std::array::from_fn(|k| &list.coords[k][s..e]);
+                for t in 0..e - s {
+                    let j = s + t;
+                    // The arithmetic of `is_neighbour` (axes summed in order).
+                    let mut r2 = T::zero();
+                    for k in 0..D {
+                        let d = x[k] - c[k][t];
+                        r2 += d * d;
+                    }
+                    if r2 < h2 && !(skip_self && j == me) {
+                        index.push(j as u32);
+                        sum += weight(j, r2);
+                    }
+                }
+            });
+        }
+        sum
+    });
 }
 
 #[cfg(test)]
@@ -456,12 +577,12 @@ mod tests {
             pts.push(d);
             pts.push(d);
             pts.push(Vector3::repeat(spread));
-            let (mut list, perm) = CellList::build(&pts, h);
+            let (mut list, perm) = Grid::build(&pts, h);
             assert_eq!(list.hashed, spread > 1.0);
             list.build_near_mask();
             let sorted: Vec<_> = perm.iter().map(|&i| pts[i as usize]).collect();
             let mut chunks = Vec::new();
-            neighbour_lists(&list, &sorted, &sorted, h * h, true, &mut chunks);
+            neighbour_lists(&list, &sorted, h * h, true, None, &mut chunks);
             let expected = brute(&sorted, h);
             for (i, e) in expected.iter().enumerate() {
                 let mut got = chunks[i / CHUNK].of(i % CHUNK).to_vec();
