@@ -1,6 +1,9 @@
 //! The float bound of the solver and the three Müller et al. (2003) kernels in the closed forms
 //! the inner loops use (support radius h, normalised for dimension D = 2 or 3).
 
+use super::error::{SolverError, invalid};
+use crate::kernels::{Poly6, Spiky, Viscosity};
+
 /// The float type of the solver is the crate's [`Real`](crate::Real) (`f32` or `f64`).
 pub(crate) use crate::Real as SolverFloat;
 
@@ -16,7 +19,9 @@ pub(crate) fn to_f64<T: SolverFloat>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }
 
-/// Precomputed kernel constants for support radius `h` in dimension `D`.
+/// Precomputed kernel constants for support radius `h` in dimension `D`, taken from the
+/// crate's [`crate::kernels`] (one source for the normalisations); the closed forms below are
+/// the inner loops' inlined evaluations.
 ///
 /// * poly6 (density, W_d): `W = k_d (h² − r²)³`, k_d = 4/(π h⁸) in 2D, 315/(64 π h⁹) in 3D.
 /// * spiky gradient (pressure, W_p): `∇W = −k_p (h − r)² x/r`, k_p = 30/(π h⁵) in 2D,
@@ -35,28 +40,17 @@ pub(crate) struct Kernels<T> {
 }
 
 impl<T: SolverFloat> Kernels<T> {
-    pub fn new(h: T, dim: usize) -> Self {
-        let hf = to_f64(h);
-        let pi = std::f64::consts::PI;
-        let (d, p, v) = match dim {
-            2 => (
-                4.0 / (pi * hf.powi(8)),
-                30.0 / (pi * hf.powi(5)),
-                40.0 / (pi * hf.powi(5)),
-            ),
-            _ => (
-                315.0 / (64.0 * pi * hf.powi(9)),
-                45.0 / (pi * hf.powi(6)),
-                45.0 / (pi * hf.powi(6)),
-            ),
-        };
-        Kernels {
+    /// The constants for support radius `h` (m) in dimension `D`, from the crate's kernels
+    /// ([`Poly6::sigma`], 3 × [`Spiky::sigma`] for the gradient, [`Viscosity::sigma_laplacian`]).
+    pub fn new<const D: usize>(h: T) -> Result<Self, SolverError> {
+        let bad = |e: crate::SphError| invalid("support radius h (m)", to_f64(h), &e.to_string());
+        Ok(Kernels {
             h,
             h2: h * h,
-            poly6: lit(d),
-            spiky_grad: lit(p),
-            visc_lap: lit(v),
-        }
+            poly6: Poly6::<T, D>::new(h).map_err(bad)?.sigma(),
+            spiky_grad: lit::<T>(3.0) * Spiky::<T, D>::new(h).map_err(bad)?.sigma(),
+            visc_lap: Viscosity::<T, D>::new(h).map_err(bad)?.sigma_laplacian(),
+        })
     }
 
     /// poly6 W_d from the squared distance r² (m²), 1/m^D.

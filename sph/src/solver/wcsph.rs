@@ -195,7 +195,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let params = scene.params;
         let dx = params.particle_spacing;
         let h = params.support_radius();
-        let mut kernels = Kernels::new(h, D);
+        let mut kernels = Kernels::new::<D>(h)?;
         let gradient_moment = lattice_gradient_moment::<T, D>(&kernels, dx);
         kernels.spiky_grad /= gradient_moment;
         let eos = TaitEos::from_max_speed(
