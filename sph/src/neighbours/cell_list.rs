@@ -1,7 +1,7 @@
 //! The uniform-grid cell list: the public face of the engine in [`super::grid`], which the
 //! solver uses directly.
 
-use super::grid::{Grid, NeighbourChunk, neighbour_lists};
+use super::grid::{Grid, neighbour_lists};
 use super::{NeighbourList, NeighbourSearch, check_points};
 use crate::Real;
 use crate::error::{Result, check_positive};
@@ -95,10 +95,13 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
 
     fn query(&self, queries: &[SVector<T, D>], out: &mut NeighbourList) -> Result<()> {
         check_points(queries, "queries")?;
-        let mut chunks: Vec<NeighbourChunk> = Vec::new();
-        if let Some(grid) = &self.grid {
-            let order = Some(&self.order[..]);
-            neighbour_lists(grid, queries, self.h2, false, order, &mut chunks);
+        let mut chunks = std::mem::take(&mut out.chunks);
+        match &self.grid {
+            Some(grid) => {
+                let order = Some(&self.order[..]);
+                neighbour_lists(grid, queries, self.h2, false, order, &mut chunks);
+            }
+            None => chunks.clear(),
         }
         // Assemble the chunks into one CSR list (indices already in the input order).
         out.offsets.clear();
@@ -125,6 +128,7 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
             .into_par_iter()
             .zip(chunks.par_iter())
             .for_each(|(dst, c)| dst.copy_from_slice(&c.index));
+        out.chunks = chunks;
         Ok(())
     }
 

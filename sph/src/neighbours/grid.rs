@@ -373,8 +373,8 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
 /// the hits are compacted without branches.
 const BLOCK: usize = 32;
 
-/// Appends to `out` the names `id(j)` of the points `j` of the run `s..e` of sorted points with
-/// `|q − x_j|² < h2` and `j ≠ skip`, in order —
+/// Appends to `out` the indices `j` (or their names `rename[j]`) of the points of the run
+/// `s..e` of sorted points with `|q − x_j|² < h2` and `j ≠ skip`, in order —
 /// the same arithmetic as [`super::is_neighbour`] (sum over axes in order, strict `<`).
 #[inline(always)]
 fn scan_run<T: SolverFloat, const D: usize>(
@@ -384,7 +384,7 @@ fn scan_run<T: SolverFloat, const D: usize>(
     q: &SVector<T, D>,
     h2: T,
     skip: usize,
-    id: &impl Fn(usize) -> u32,
+    rename: Option<&[u32]>,
     out: &mut Vec<u32>,
 ) {
     let mut off = s;
@@ -401,10 +401,20 @@ fn scan_run<T: SolverFloat, const D: usize>(
         // Branch-free compaction of the hits (a branch per candidate mispredicts often).
         let mut hits = [0u32; BLOCK];
         let mut cnt = 0;
-        for (t, &r2) in d2[..m].iter().enumerate() {
-            let j = off + t;
-            hits[cnt & (BLOCK - 1)] = id(j);
-            cnt += ((r2 < h2) & (j != skip)) as usize;
+        match rename {
+            Some(names) => {
+                for ((t, &r2), &name) in d2[..m].iter().enumerate().zip(&names[off..off + m]) {
+                    hits[cnt & (BLOCK - 1)] = name;
+                    cnt += ((r2 < h2) & (off + t != skip)) as usize;
+                }
+            }
+            None => {
+                for (t, &r2) in d2[..m].iter().enumerate() {
+                    let j = off + t;
+                    hits[cnt & (BLOCK - 1)] = j as u32;
+                    cnt += ((r2 < h2) & (j != skip)) as usize;
+                }
+            }
         }
         out.extend_from_slice(&hits[..cnt]);
         off += m;
@@ -438,23 +448,34 @@ fn drive<T: SolverFloat, const D: usize>(
     let nchunks = queries.len().div_ceil(CHUNK);
     chunks.resize_with(nchunks, NeighbourChunk::default);
     chunks.truncate(nchunks);
-    let summing = !sums.is_empty();
-    let mut dummy = vec![T::zero(); if summing { 0 } else { queries.len() }];
-    let out: &mut [T] = if summing { sums } else { &mut dummy };
-    chunks
-        .par_iter_mut()
-        .zip(queries.par_chunks(CHUNK))
-        .zip(out.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(ci, ((chunk, qs), out))| {
+    let fill =
+        |ci: usize, chunk: &mut NeighbourChunk, qs: &[SVector<T, D>], out: Option<&mut [T]>| {
             chunk.offsets.clear();
             chunk.index.clear();
             chunk.offsets.push(0);
+            let mut out = out;
             for (q, x) in qs.iter().enumerate() {
-                out[q] = row(ci * CHUNK + q, x, &mut chunk.index);
+                let sum = row(ci * CHUNK + q, x, &mut chunk.index);
+                if let Some(o) = out.as_deref_mut() {
+                    o[q] = sum;
+                }
                 chunk.offsets.push(chunk.index.len() as u32);
             }
-        });
+        };
+    if sums.is_empty() {
+        chunks
+            .par_iter_mut()
+            .zip(queries.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(ci, (chunk, qs))| fill(ci, chunk, qs, None));
+    } else {
+        chunks
+            .par_iter_mut()
+            .zip(queries.par_chunks(CHUNK))
+            .zip(sums.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(ci, ((chunk, qs), out))| fill(ci, chunk, qs, Some(out)));
+    }
 }
 
 /// Fills `chunks` with, for every query point, the indices of the sorted points closer than
@@ -473,26 +494,11 @@ pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
     rename: Option<&[u32]>,
     chunks: &mut Vec<NeighbourChunk>,
 ) {
-    match rename {
-        Some(r) => lists_named(list, queries, h2, skip_self, |j| r[j], chunks),
-        None => lists_named(list, queries, h2, skip_self, |j| j as u32, chunks),
-    }
-}
-
-/// [`neighbour_lists`] with the names `id(j)` of the sorted points `j`.
-fn lists_named<T: SolverFloat, const D: usize>(
-    list: &Grid<T, D>,
-    queries: &[SVector<T, D>],
-    h2: T,
-    skip_self: bool,
-    id: impl Fn(usize) -> u32 + Sync,
-    chunks: &mut Vec<NeighbourChunk>,
-) {
     drive(queries, chunks, &mut [], |me, x, index| {
         if list.maybe_near(x) {
             let skip = if skip_self { me } else { usize::MAX };
             list.for_each_range(x, |s, e| {
-                scan_run(&list.coords, s, e, x, h2, skip, &id, index)
+                scan_run(&list.coords, s, e, x, h2, skip, rename, index)
             });
         }
         T::zero()

@@ -68,6 +68,8 @@ pub struct NeighbourList {
     /// Per-chunk buffers of the parallel searches, kept to avoid page faults
     /// on every rebuild (not part of the list's value).
     scratch: Vec<Vec<u32>>,
+    /// The cell list's per-chunk lists, kept for the same reason.
+    chunks: Vec<grid::NeighbourChunk>,
 }
 
 impl PartialEq for NeighbourList {
@@ -85,6 +87,7 @@ impl NeighbourList {
             offsets: vec![0],
             indices: Vec::new(),
             scratch: Vec::new(),
+            chunks: Vec::new(),
         }
     }
 
