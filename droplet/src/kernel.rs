@@ -1,16 +1,19 @@
 //! The stepping loops behind [`crate::Spray::step`] and [`crate::Integrator::step`].
 //!
-//! Drops are processed in blocks of up to [`BLOCK`] lanes. A block is copied from the
+//! Drops are processed in blocks of up to [`BLOCK`] lanes. A block's state is copied from the
 //! interleaved `Vector3` arrays into local structure-of-arrays scratch, and each stage is a
 //! straight loop over the lanes: the air is sampled in its own loop (an [`AirField`] may be an
-//! opaque closure), and the arithmetic loops have no calls and no early exits, so that LLVM
-//! vectorises them. Range and finiteness checks are accumulated into one flag per block; only
-//! when it fails is the first offending drop located, the drops before it written back, and the
-//! same error returned as a drop-by-drop loop would return.
+//! opaque closure; a uniform one is sampled once per block), and the arithmetic loops have no
+//! calls and no early exits, so that LLVM vectorises them. The last loop writes the new states
+//! straight into the arrays. Range and finiteness checks are accumulated into one flag per
+//! block; only when it fails is the first offending drop located, the old states of the drops
+//! from it on restored from the scratch, and the error returned that a drop-by-drop loop would
+//! return.
 //!
 //! Every lane does the same IEEE operations in the same order whether the loop runs vectorised
-//! or scalar, so a drop's result depends neither on its index nor on the block size: a single
-//! drop ([`crate::Integrator::step`], block of one) gives the bits the parallel loop gives.
+//! or scalar (Rust never fuses a multiply and an add on its own), so a drop's result depends
+//! neither on its index nor on the block size: a single drop ([`crate::Integrator::step`],
+//! block of one) gives the bits the parallel loop gives.
 
 use nalgebra::Vector3;
 

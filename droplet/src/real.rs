@@ -60,13 +60,8 @@ fn to_f64_unchecked<T: Real>(x: T) -> f64 {
 /// Estrin's scheme; 2^n put into the exponent bits. n is rounded with the 1.5·2⁵² shift trick,
 /// so only floating-point adds and 64-bit integer shifts are used (all in SSE2); the result is
 /// (2p)·2^(n−1), which keeps n − 1 + 1023 inside the exponent field for every n used.
-#[inline(always)]
-#[cfg(test)]
-pub(crate) fn exp_f64(x: f64) -> f64 {
-    exp_q_f64(x).0
-}
-
-/// [`exp_f64`] and q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 11) of the reduced argument r.
+///
+/// Also returns q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 11) of the reduced argument r.
 #[inline(always)]
 fn exp_q_f64(x: f64) -> (f64, f64) {
     const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // fdlibm: 32 trailing zero bits
@@ -117,15 +112,10 @@ fn exp_q_f64(x: f64) -> (f64, f64) {
 }
 
 /// e^x in `f32`, within 2 ulp for −86.9 ≤ x ≤ 88.72; 0 below −86.9 (e^x < 1.8·10⁻³⁸), +∞ where
-/// e^x overflows, NaN for NaN. As [`exp_f64`] with ln 2 split for `f32`, the 1.5·2²³ shift and the
+/// e^x overflows, NaN for NaN. As [`exp_q_f64`] with ln 2 split for `f32`, the 1.5·2²³ shift and the
 /// Taylor polynomial to degree 7 (truncation ≤ 8·10⁻⁹ relative).
-#[inline(always)]
-#[cfg(test)]
-pub(crate) fn exp_f32(x: f32) -> f32 {
-    exp_q_f32(x).0
-}
-
-/// [`exp_f32`] and q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 5) of the reduced argument r.
+///
+/// Also returns q(r) = Σ_{k≥0} r^k/(k+2)! (to k = 5) of the reduced argument r.
 #[inline(always)]
 fn exp_q_f32(x: f32) -> (f32, f32) {
     const LN2_HI: f32 = 0.693_359_375; // 0x3f318000: 9 significant bits
@@ -159,6 +149,18 @@ fn exp_q_f32(x: f32) -> (f32, f32) {
         y
     };
     (y, q)
+}
+
+/// e^x alone from [`exp_q_f64`].
+#[cfg(test)]
+pub(crate) fn exp_f64(x: f64) -> f64 {
+    exp_q_f64(x).0
+}
+
+/// e^x alone from [`exp_q_f32`].
+#[cfg(test)]
+pub(crate) fn exp_f32(x: f32) -> f32 {
+    exp_q_f32(x).0
 }
 
 #[cfg(test)]
