@@ -121,6 +121,12 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
     /// Builds the list for `points` and returns the permutation `perm` (sorted position k holds
     /// original particle `perm[k]`). The caller must reorder its arrays by `perm`.
     pub fn build(points: &[SVector<T, D>], radius: T) -> (Self, Vec<u32>) {
+        Self::build_with(points, radius, true)
+    }
+
+    /// As [`Grid::build`]; without `coords` the sorted coordinates are not kept (enough for
+    /// [`neighbour_lists_sum`], which reads the caller's sorted points).
+    pub fn build_with(points: &[SVector<T, D>], radius: T, coords: bool) -> (Self, Vec<u32>) {
         let n = points.len();
         let (lo, hi) = points
             .par_iter()
@@ -199,8 +205,10 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
             *slot += 1;
         }
         list.starts = starts;
-        list.coords =
-            std::array::from_fn(|k| perm.par_iter().map(|&i| points[i as usize][k]).collect());
+        if coords {
+            list.coords =
+                std::array::from_fn(|k| perm.par_iter().map(|&i| points[i as usize][k]).collect());
+        }
         (list, perm)
     }
 
@@ -507,9 +515,12 @@ pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
 
 /// As [`neighbour_lists`] (without renaming), and also `sums[q] = Σ_j weight(j, r²_qj)` over
 /// the neighbours found (the density sum fused into the search: the candidates are in cache
-/// already). With an empty `sums` nothing is summed.
+/// already). With an empty `sums` nothing is summed. `points` are the caller's points in the
+/// grid's order (an array of structures: with a branch per candidate, the structure-of-arrays
+/// slices cost 14 % more instructions in a solver step).
 pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
     list: &Grid<T, D>,
+    points: &[SVector<T, D>],
     queries: &[SVector<T, D>],
     h2: T,
     skip_self: bool,
@@ -521,13 +532,12 @@ pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
         let mut sum = T::zero();
         if list.maybe_near(x) {
             list.for_each_range(x, |s, e| {
-                let c: [&[T]; D] = std::array::from_fn(|k| &list.coords[k][s..e]);
-                for t in 0..e - s {
+                for (t, p) in points[s..e].iter().enumerate() {
                     let j = s + t;
                     // The arithmetic of `is_neighbour` (axes summed in order).
                     let mut r2 = T::zero();
                     for k in 0..D {
-                        let d = x[k] - c[k][t];
+                        let d = x[k] - p[k];
                         r2 += d * d;
                     }
                     if r2 < h2 && !(skip_self && j == me) {

@@ -349,7 +349,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     /// neighbour lists.
     fn sort_into_next(&mut self, xs: &[SVector<T, D>], vs: &[SVector<T, D>], ids: &[u64]) {
         let t0 = Instant::now();
-        let (grid, perm) = Grid::build(xs, self.kernels.h);
+        let (grid, perm) = Grid::build_with(xs, self.kernels.h, false);
         let n = xs.len();
         self.next.resize(n);
         self.next
@@ -373,6 +373,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         neighbour_lists_sum(
             &self.fgrid,
             &self.next.x,
+            &self.next.x,
             k.h2,
             true,
             &mut self.fnb,
@@ -382,6 +383,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let psi = &self.psi;
         neighbour_lists_sum(
             &self.bgrid,
+            &self.boundary,
             &self.next.x,
             k.h2,
             false,
