@@ -279,7 +279,11 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
     /// Calls `f(start, end)` for ranges of sorted particles that cover the cells within the
     /// query radius of `x` (each particle at most once).
     #[inline]
-    pub fn for_each_range(&self, x: &SVector<T, D>, mut f: impl FnMut(usize, usize)) {
+    ///
+    /// With `clip`, each row is also clipped to the cells within reach along axis 0 (fewer
+    /// candidates); without, rows keep all their cells (runs of more regular length, which
+    /// suits the blocked scan: its loop exits mispredict less).
+    pub fn for_each_range(&self, x: &SVector<T, D>, clip: bool, mut f: impl FnMut(usize, usize)) {
         if self.starts.len() < 2 {
             return;
         }
@@ -330,9 +334,11 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
                 let rest = r2 - g2;
                 let mut lo = 0;
                 let mut hi = SPAN - 1;
-                for o in 0..REACH as usize {
-                    lo += (gaps[0][o] >= rest) as usize;
-                    hi -= (gaps[0][SPAN - 1 - o] >= rest) as usize;
+                if clip {
+                    for o in 0..REACH as usize {
+                        lo += (gaps[0][o] >= rest) as usize;
+                        hi -= (gaps[0][SPAN - 1 - o] >= rest) as usize;
+                    }
                 }
                 let empty = rest <= T::zero(); // NaN cannot occur: gaps and radii are finite
                 let lo0 = (c[0] + lo as i64 - REACH).max(0);
@@ -505,7 +511,7 @@ pub(crate) fn neighbour_lists<T: SolverFloat, const D: usize>(
     drive(queries, chunks, &mut [], |me, x, index| {
         if list.maybe_near(x) {
             let skip = if skip_self { me } else { usize::MAX };
-            list.for_each_range(x, |s, e| {
+            list.for_each_range(x, false, |s, e| {
                 scan_run(&list.coords, s, e, x, h2, skip, rename, index)
             });
         }
@@ -531,7 +537,7 @@ pub(crate) fn neighbour_lists_sum<T: SolverFloat, const D: usize>(
     drive(queries, chunks, sums, |me, x, index| {
         let mut sum = T::zero();
         if list.maybe_near(x) {
-            list.for_each_range(x, |s, e| {
+            list.for_each_range(x, true, |s, e| {
                 for (t, p) in points[s..e].iter().enumerate() {
                     let j = s + t;
                     // The arithmetic of `is_neighbour` (axes summed in order).
