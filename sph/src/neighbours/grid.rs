@@ -415,18 +415,25 @@ fn scan_run<T: SolverFloat, const D: usize>(
         // Branch-free compaction of the hits (a branch per candidate mispredicts often).
         let mut hits = [0u32; BLOCK];
         let mut cnt = 0;
+        // The self test only where it can hit (a query that is one of the points).
+        let me = skip.wrapping_sub(off);
         match rename {
-            Some(names) => {
-                for ((t, &r2), &name) in d2[..m].iter().enumerate().zip(&names[off..off + m]) {
+            Some(names) if me >= m => {
+                for (&r2, &name) in d2[..m].iter().zip(&names[off..off + m]) {
                     hits[cnt & (BLOCK - 1)] = name;
-                    cnt += ((r2 < h2) & (off + t != skip)) as usize;
+                    cnt += (r2 < h2) as usize;
                 }
             }
-            None => {
+            _ if me >= m => {
                 for (t, &r2) in d2[..m].iter().enumerate() {
-                    let j = off + t;
-                    hits[cnt & (BLOCK - 1)] = j as u32;
-                    cnt += ((r2 < h2) & (j != skip)) as usize;
+                    hits[cnt & (BLOCK - 1)] = (off + t) as u32;
+                    cnt += (r2 < h2) as usize;
+                }
+            }
+            _ => {
+                for (t, &r2) in d2[..m].iter().enumerate() {
+                    hits[cnt & (BLOCK - 1)] = rename.map_or((off + t) as u32, |r| r[off + t]);
+                    cnt += ((r2 < h2) & (t != me)) as usize;
                 }
             }
         }
