@@ -4,22 +4,12 @@
 
 use proptest::prelude::*;
 use waterfall_droplet::nalgebra::Vector3;
-use waterfall_droplet::{
-    AirFns, CliftGauvin, Drag, Integrator, Model, NewDrop, Spray, StillAir, UniformWind,
-};
+use waterfall_droplet::{AirFns, Drag, Integrator, Model, NewDrop, Spray, StillAir, UniformWind};
 
 use super::{water, weightless};
 
 fn law(i: usize) -> Drag<f64> {
-    match i {
-        0 => Drag::constant(0.44).unwrap(),
-        1 => Drag::Stokes,
-        2 => Drag::SchillerNaumann,
-        3 => Drag::CliftGauvin(CliftGauvin::classic()),
-        4 => Drag::CliftGauvin(CliftGauvin::barati()),
-        5 => Drag::Morrison,
-        _ => Drag::deformed(Drag::CliftGauvin(CliftGauvin::barati())),
-    }
+    super::properties_law(i)
 }
 
 proptest! {

@@ -1,7 +1,7 @@
 //! The uniform-grid cell list: the public face of the engine in [`super::grid`], which the
 //! solver uses directly.
 
-use super::grid::{Grid, neighbour_lists};
+use super::grid::{Grid, bounds, fast_floor, neighbour_lists};
 use super::{NeighbourList, NeighbourSearch, check_points};
 use crate::Real;
 use crate::error::{Result, check_positive};
@@ -137,13 +137,6 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
     }
 }
 
-/// `floor(x)` as an integer without a libm call, saturating far outside the i64 range.
-#[inline(always)]
-fn fast_floor(x: f64) -> i64 {
-    let t = x as i64;
-    if (t as f64) > x { t - 1 } else { t }
-}
-
 /// Spreads the low bits of `v` so that `D` keys interleave (Morton order).
 #[inline]
 fn spread(v: u64, d: usize) -> u64 {
@@ -185,16 +178,7 @@ pub fn locality_permutation<T: Real, const D: usize>(
     if points.is_empty() {
         return Ok(Vec::new());
     }
-    let (lo, hi) = points
-        .par_iter()
-        .fold(
-            || (points[0], points[0]),
-            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-        )
-        .reduce(
-            || (points[0], points[0]),
-            |(a, b), (c, d)| (a.inf(&c), b.sup(&d)),
-        );
+    let (lo, hi) = bounds(points);
     // Cells of edge ≥ cell_size, enlarged so that each axis has at most 2²¹ cells (the
     // Morton key's 21 bits per axis in 3D).
     let extent = (0..D).fold(0.0f64, |a, k| a.max((hi[k] - lo[k]).to_f64()));

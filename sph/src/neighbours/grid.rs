@@ -49,10 +49,27 @@ pub(crate) struct Grid<T: SolverFloat, const D: usize> {
     coords: [Vec<T>; D],
 }
 
+/// The component-wise bounding box `(min, max)` of `points` (m), in parallel; for no points
+/// the empty box (+max, −max).
+pub(crate) fn bounds<T: SolverFloat, const D: usize>(
+    points: &[SVector<T, D>],
+) -> (SVector<T, D>, SVector<T, D>) {
+    let empty = || {
+        (
+            SVector::<T, D>::repeat(lit(f64::MAX)),
+            SVector::<T, D>::repeat(lit(-f64::MAX)),
+        )
+    };
+    points
+        .par_iter()
+        .fold(empty, |(lo, hi), p| (lo.inf(p), hi.sup(p)))
+        .reduce(empty, |(a, b), (c, d)| (a.inf(&c), b.sup(&d)))
+}
+
 /// `floor(x)` as an integer without a libm call (x86-64 without SSE4.1 has no rounding
 /// instruction), saturating far outside the i64 range.
 #[inline(always)]
-fn fast_floor(x: f64) -> i64 {
+pub(crate) fn fast_floor(x: f64) -> i64 {
     let t = x as i64;
     if (t as f64) > x { t - 1 } else { t }
 }
@@ -128,26 +145,7 @@ impl<T: SolverFloat, const D: usize> Grid<T, D> {
     /// [`neighbour_lists_sum`], which reads the caller's sorted points).
     pub fn build_with(points: &[SVector<T, D>], radius: T, coords: bool) -> (Self, Vec<u32>) {
         let n = points.len();
-        let (lo, hi) = points
-            .par_iter()
-            .fold(
-                || {
-                    (
-                        SVector::<T, D>::repeat(lit(f64::MAX)),
-                        SVector::<T, D>::repeat(lit(-f64::MAX)),
-                    )
-                },
-                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-            )
-            .reduce(
-                || {
-                    (
-                        SVector::<T, D>::repeat(lit(f64::MAX)),
-                        SVector::<T, D>::repeat(lit(-f64::MAX)),
-                    )
-                },
-                |(a, b), (c, d)| (a.inf(&c), b.sup(&d)),
-            );
+        let (lo, hi) = bounds(points);
         // The rounding error of a computed cell coordinate (x − origin)/cell is a few ε of its
         // size, in cell units: δ bounds it (in m) over the box and a margin of queries around it.
         let extent = if n == 0 {
