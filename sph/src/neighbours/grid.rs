@@ -1,11 +1,11 @@
 //! The uniform-grid engine behind [`super::CellList`] and the solver: counting sort and chunked
 //! CSR neighbour lists (cell size h plus a rounding margin; a particle's neighbours lie in the
-//! 3^D cells around its own, rows of cells farther than h skipped).
+//! 3^D cells around its own, rows of cells farther than h plus that margin skipped).
 //!
 //! When the particles' bounding box holds few enough cells (at most max(4 N, 2^22)) the cell index
 //! is the row-major index in that box, so the particles sorted by cell are also sorted in space
 //! (the periodic re-ordering for memory locality happens at every step, as a side effect of the
-//! sort) and the five cells of a row are one contiguous range. Otherwise (a thin waterfall
+//! sort) and the three cells of a row are one contiguous range. Otherwise (a thin waterfall
 //! spread over a tall box) cells are hashed into a table of 2 N buckets (Teschner et al. 2003);
 //! the distance test discards the other cells' particles of a shared bucket.
 
@@ -44,8 +44,8 @@ pub(crate) struct Grid<T: SolverFloat, const D: usize> {
     /// around each cell; lets a query far from every particle return at once.
     near: Vec<bool>,
     /// The sorted points' coordinates, one array per axis, m: a structure of arrays, so that
-    /// the distance test of a run of candidates loads each coordinate once (in f32, the
-    /// 12-byte vectors of an array of structures were read with shuffles, 1.6× slower).
+    /// the blocked distance test of a run of candidates vectorises (empty when built without
+    /// them, see [`Grid::build_with`]).
     coords: [Vec<T>; D],
 }
 
