@@ -258,3 +258,18 @@ fn dense_clusters_are_exact() {
     let p32: Vec<SVector<f32, 3>> = pts.iter().map(|p| p.cast::<f32>()).collect();
     assert_all_agree::<f32, 3>(&p32, &p32[..3], 1.0);
 }
+
+/// A query before any build gives an empty row per query, in every search.
+#[test]
+fn query_before_build_gives_empty_rows() {
+    let q = vec![SVector::<f64, 3>::zeros(), SVector::<f64, 3>::repeat(1.0)];
+    for s in [
+        &mut CellList::<f64, 3>::new() as &mut dyn NeighbourSearch<f64, 3>,
+        &mut KdTree::new(),
+        &mut BruteForce::new(),
+    ] {
+        let mut out = NeighbourList::new();
+        s.query(&q, &mut out).unwrap();
+        assert_eq!((out.len(), out.num_pairs()), (2, 0), "{}", s.name());
+    }
+}

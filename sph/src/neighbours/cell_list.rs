@@ -95,39 +95,26 @@ impl<T: Real, const D: usize> NeighbourSearch<T, D> for CellList<T, D> {
 
     fn query(&self, queries: &[SVector<T, D>], out: &mut NeighbourList) -> Result<()> {
         check_points(queries, "queries")?;
+        let Some(grid) = &self.grid else {
+            // Nothing indexed yet: an empty row per query.
+            out.assemble_from(std::iter::repeat_n(0, queries.len()), &[]);
+            return Ok(());
+        };
         let mut chunks = std::mem::take(&mut out.chunks);
-        match &self.grid {
-            Some(grid) => {
-                let order = Some(&self.order[..]);
-                neighbour_lists(grid, queries, self.h2, false, order, &mut chunks);
-            }
-            None => chunks.clear(),
-        }
-        // Assemble the chunks into one CSR list (indices already in the input order).
-        out.offsets.clear();
-        out.offsets.reserve(queries.len() + 1);
-        out.offsets.push(0);
-        let mut total = 0usize;
-        for c in &chunks {
-            for w in c.offsets.windows(2) {
-                total += (w[1] - w[0]) as usize;
-                out.offsets.push(total);
-            }
-        }
-        out.offsets.resize(queries.len() + 1, total);
-        out.indices.clear();
-        out.indices.resize(total, 0);
-        let mut parts: Vec<&mut [u32]> = Vec::with_capacity(chunks.len());
-        let mut rest: &mut [u32] = &mut out.indices;
-        for c in &chunks {
-            let (a, b) = rest.split_at_mut(c.index.len());
-            parts.push(a);
-            rest = b;
-        }
-        parts
-            .into_par_iter()
-            .zip(chunks.par_iter())
-            .for_each(|(dst, c)| dst.copy_from_slice(&c.index));
+        neighbour_lists(
+            grid,
+            queries,
+            self.h2,
+            false,
+            Some(&self.order),
+            &mut chunks,
+        );
+        // One CSR list from the chunks (indices already in the input order).
+        let counts = chunks
+            .iter()
+            .flat_map(|c| c.offsets.windows(2).map(|w| (w[1] - w[0]) as usize));
+        let parts: Vec<&[u32]> = chunks.iter().map(|c| &c.index[..]).collect();
+        out.assemble_from(counts, &parts);
         out.chunks = chunks;
         Ok(())
     }

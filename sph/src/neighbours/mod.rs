@@ -146,33 +146,30 @@ impl NeighbourList {
         slices.par_iter_mut().for_each(|s| s.sort_unstable());
     }
 
-    /// Replaces the content with the rows held in the per-chunk scratch
-    /// buffers: `counts` holds the row lengths of all rows, the scratch
-    /// buffers the concatenated indices of consecutive rows.
-    fn assemble(&mut self, counts: &[u32]) {
+    /// Replaces the content with consecutive rows of lengths `counts`, whose indices are the
+    /// concatenation of `parts` (copied in parallel, one part per task).
+    fn assemble_from(&mut self, counts: impl Iterator<Item = usize>, parts: &[&[u32]]) {
         use rayon::prelude::*;
-        let chunks = &self.scratch;
         self.offsets.clear();
-        self.offsets.reserve(counts.len() + 1);
-        let mut acc = 0usize;
         self.offsets.push(0);
-        for &c in counts {
-            acc += c as usize;
+        let mut acc = 0usize;
+        for c in counts {
+            acc += c;
             self.offsets.push(acc);
         }
+        // Every entry is overwritten below: resize (which zero-fills only new entries) and
+        // truncate instead of clearing, so a reused list is not zeroed again.
         self.indices.resize(acc, 0);
         self.indices.truncate(acc);
-        // Split the output into one slice per chunk and copy in parallel.
-        let mut parts: Vec<&mut [u32]> = Vec::with_capacity(chunks.len());
+        let mut dsts: Vec<&mut [u32]> = Vec::with_capacity(parts.len());
         let mut rest: &mut [u32] = &mut self.indices;
-        for c in chunks {
-            let (a, b) = rest.split_at_mut(c.len());
-            parts.push(a);
+        for p in parts {
+            let (a, b) = rest.split_at_mut(p.len());
+            dsts.push(a);
             rest = b;
         }
-        parts
-            .into_par_iter()
-            .zip(chunks.par_iter())
+        dsts.into_par_iter()
+            .zip(parts.par_iter())
             .for_each(|(dst, src)| dst.copy_from_slice(src));
     }
 }
@@ -283,6 +280,7 @@ where
                 *slot = (buf.len() - before) as u32;
             }
         });
+    let parts: Vec<&[u32]> = scratch.iter().map(|b| &b[..]).collect();
+    out.assemble_from(counts.iter().map(|&c| c as usize), &parts);
     out.scratch = scratch;
-    out.assemble(&counts);
 }
