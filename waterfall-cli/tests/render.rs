@@ -35,6 +35,26 @@ fn eye_level_camera() -> Camera {
     }
 }
 
+/// A square camera of `pixels` × `pixels` on the z axis at `z` (m), looking at the origin.
+fn axial_camera(z: f64, pixels: u32) -> Camera {
+    Camera {
+        position: [0.0, 0.0, z],
+        look_at: [0.0, 0.0, 0.0],
+        width: pixels,
+        height: pixels,
+        up: Y_UP,
+        ..Camera::default()
+    }
+}
+
+/// The default environment without a ground plane.
+fn no_ground() -> Environment {
+    Environment {
+        ground_height: None,
+        ..Environment::default()
+    }
+}
+
 /// A falling sheet of stream particles between heights 0 and 8 m.
 fn stream() -> Frame {
     let mut f = Frame::default();
@@ -135,18 +155,8 @@ fn cloud_above_basin_renders_above_the_basin_line() {
 
 #[test]
 fn nearer_particle_wins_whatever_the_draw_order() {
-    let cam = Camera {
-        position: [0.0, 0.0, 10.0],
-        look_at: [0.0, 0.0, 0.0],
-        width: 41,
-        height: 41,
-        up: Y_UP,
-        ..Camera::default()
-    };
-    let env = Environment {
-        ground_height: None,
-        ..Environment::default()
-    };
+    let cam = axial_camera(10.0, 41);
+    let env = no_ground();
     let near = ([0.0, 0.0, 2.0], ParticleClass::Spray, 0.5);
     let far = ([0.0, 0.0, -2.0], ParticleClass::Main, 1.0);
     for order in [[near, far], [far, near]] {
@@ -184,18 +194,8 @@ fn cloud_opacity_follows_beer_lambert_for_a_uniform_column() {
     // ρ h (n − ¼) (the trilinear sample fades from ρ/2 to ρ over the outer half cells), so
     // α = 1 − exp(−k ρ h (n − ¼)). The midpoint march is exact here (kinks on step ends).
     let (rho, h, n, k) = (2e-3, 0.5, 16usize, 40.0);
-    let cam = Camera {
-        position: [0.0, 0.0, 30.0],
-        look_at: [0.0, 0.0, 0.0],
-        width: 31,
-        height: 31,
-        up: Y_UP,
-        ..Camera::default()
-    };
-    let env = Environment {
-        ground_height: None,
-        ..Environment::default()
-    };
+    let cam = axial_camera(30.0, 31);
+    let env = no_ground();
     let half = 0.5 * n as f64 * h;
     let frame = Frame {
         cloud: Some(DensityGrid::from_fn(
@@ -258,18 +258,8 @@ fn ray_march_converges_at_second_order() {
 
 #[test]
 fn opaque_particle_in_front_hides_the_cloud_and_one_behind_is_dimmed() {
-    let cam = Camera {
-        position: [0.0, 0.0, 20.0],
-        look_at: [0.0, 0.0, 0.0],
-        width: 41,
-        height: 41,
-        up: Y_UP,
-        ..Camera::default()
-    };
-    let env = Environment {
-        ground_height: None,
-        ..Environment::default()
-    };
+    let cam = axial_camera(20.0, 41);
+    let env = no_ground();
     let cloud = DensityGrid::from_fn([-2.0, -2.0, -2.0], 0.25, [16, 16, 16], |_| 1e-2);
     let settings = RenderSettings {
         extinction: Some(50.0),
