@@ -4,9 +4,26 @@
 
 use proptest::prelude::*;
 use waterfall_droplet::nalgebra::Vector3;
-use waterfall_droplet::{AirFns, Drag, Integrator, Model, NewDrop, Spray, StillAir, UniformWind};
+use waterfall_droplet::{
+    AirField, AirFns, Drag, Integrator, Model, NewDrop, Spray, StillAir, UniformWind,
+};
 
 use super::{water, weightless};
+
+/// A non-uniform wind with a density that varies with height (±10 %), for the
+/// order- and thread-independence properties.
+fn swirl() -> impl AirField<f64> {
+    AirFns {
+        velocity: |x: &Vector3<f64>| {
+            Vector3::new(
+                2.0 * (0.5 * x.z).sin(),
+                (0.3 * x.x).cos(),
+                0.5 * (0.2 * x.y).sin(),
+            )
+        },
+        density: |x: &Vector3<f64>| 1.204 * (1.0 - 0.01 * (x.z - 10.0)).clamp(0.9, 1.1),
+    }
+}
 
 fn law(i: usize) -> Drag<f64> {
     super::properties_law(i)
@@ -121,16 +138,7 @@ fn run(s: &mut Spray<f64>, threads: usize) -> Vec<waterfall_droplet::RemovedDrop
         .num_threads(threads)
         .build()
         .unwrap();
-    let air = AirFns {
-        velocity: |x: &Vector3<f64>| {
-            Vector3::new(
-                2.0 * (0.5 * x.z).sin(),
-                (0.3 * x.x).cos(),
-                0.5 * (0.2 * x.y).sin(),
-            )
-        },
-        density: |x: &Vector3<f64>| 1.204 * (1.0 - 0.01 * (x.z - 10.0)).clamp(0.9, 1.1),
-    };
+    let air = swirl();
     let mut expired = Vec::new();
     pool.install(|| {
         for _ in 0..40 {
@@ -202,16 +210,7 @@ fn results_do_not_depend_on_index_or_thread_count() {
                 })
                 .unwrap();
             run(&mut longer, 2);
-            let air = AirFns {
-                velocity: |x: &Vector3<f64>| {
-                    Vector3::new(
-                        2.0 * (0.5 * x.z).sin(),
-                        (0.3 * x.x).cos(),
-                        0.5 * (0.2 * x.y).sin(),
-                    )
-                },
-                density: |x: &Vector3<f64>| 1.204 * (1.0 - 0.01 * (x.z - 10.0)).clamp(0.9, 1.1),
-            };
+            let air = swirl();
             for _ in 0..40 {
                 integ
                     .step(&model, &air, &mut x, &mut v, d, step_of(integ))
