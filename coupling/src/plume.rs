@@ -1,8 +1,9 @@
 //! The spray cloud as a plume: its mass, how high it has risen, how far it has spread and how
 //! fast the air moves (issue 12's measures of "a cloud that rises from the basin").
 //!
-//! The cloud is a density field on the grid's cells (kg/m³: the spray vapour of Eq. (16), with
-//! the mist's loading added where the mist is on). A cell belongs to the plume when its density
+//! The cloud is a density field on the grid's cells (kg/m³): `waterfall run` measures the mist
+//! density where `cloud.mist` is on (the visible cloud; issue 12 defines the top on it) and the
+//! spray vapour of Eq. (16) otherwise. A cell belongs to the plume when its density
 //! is at least [`Plume::THRESHOLD`] of the field's peak; the plume's **top** is the upper face of
 //! the highest such cell above the basin surface (m), its **spread** the largest horizontal
 //! distance (m) of such a cell's centre from the plume's mass centre, and the **air speeds** are

@@ -122,6 +122,7 @@ pub struct SprayPhase {
     parcels: Vec<Parcel>,
     tracers_made: u64,
     tau_limit: f64,
+    suspended_below: f64,
     lifetime: f64,
     basin_height: f64,
     cull_outside_grid: bool,
@@ -141,7 +142,12 @@ impl SprayPhase {
             DropDrag::SchillerNaumann => Drag::SchillerNaumann,
             DropDrag::DeformedMorrison => Drag::spray_default(),
         };
-        Self::with(scene, law, p.lifetime, p.tracer_tau_fraction * scene.run.dt)
+        let mut spray = Self::with(scene, law, p.lifetime, p.tracer_tau_fraction * scene.run.dt)?;
+        let c = &scene.cloud;
+        if c.mist && c.mist_at_birth {
+            spray.suspended_below = c.mist_cutoff_diameter;
+        }
+        Ok(spray)
     }
 
     /// The drop parcels of the broken-up curtain (issue 11): the deformed-drop Morrison law
@@ -185,6 +191,7 @@ impl SprayPhase {
             parcels: Vec::new(),
             tracers_made: 0,
             tau_limit,
+            suspended_below: 0.0,
             lifetime,
             basin_height: scene.basin.surface_height,
             cull_outside_grid: p.cull_outside_grid,
@@ -273,6 +280,17 @@ impl SprayPhase {
     /// at the speed of `v` (m/s) at time `now` (s), drawn from the random stream of
     /// (`seed`, `id`, `origin`). Nothing for `mass ≤ 0`.
     ///
+    /// With `cloud.mist_at_birth` (and `cloud.mist`), parcels of drops of at most
+    /// `cloud.mist_cutoff_diameter` are not tracked: they are appended to `suspended`, for the
+    /// caller to put into the mist ([`crate::cloud::Cloud::expire`]). Such drops stay
+    /// suspended in the turbulent air over the basin (the Rouse number `v_s / (κ u*)` of a
+    /// 100 µm drop, v_s = 0.27 m/s, in a wall jet of friction velocity u* ≳ 1 m/s is ≲ 0.7;
+    /// Rouse 1937), which a tracked drop in the grid's smooth interpolated air cannot do: with
+    /// no sub-grid dispersion it is carried into the surface by the resolved downdraft. Their
+    /// Stokes relaxation time (≤ 31 ms) is below a cell-crossing time of the air, the
+    /// equilibrium-Eulerian limit (Ferry & Balachandar 2001, Int. J. Multiphase Flow 27:1199)
+    /// in which the mist's transport (air velocity plus settling) is the drops' motion.
+    ///
     /// # Errors
     /// [`DropletError`] if the droplet crate refuses a parcel.
     #[allow(clippy::too_many_arguments)]
@@ -285,6 +303,7 @@ impl SprayPhase {
         v: &Vector3<f64>,
         mass: f64,
         now: f64,
+        suspended: &mut Vec<Parcel>,
     ) -> Result<(), DropletError> {
         if mass <= 0.0 {
             return Ok(());
@@ -297,6 +316,11 @@ impl SprayPhase {
         let mut parcels = std::mem::take(&mut self.parcels);
         parcels.clear();
         recipe.make(x, v, mass, &mut rng, &mut parcels);
+        if self.suspended_below > 0.0 {
+            let d_c = self.suspended_below;
+            suspended.extend(parcels.iter().filter(|p| p.diameter <= d_c));
+            parcels.retain(|p| p.diameter > d_c);
+        }
         let r = self.spawn(&parcels, now);
         self.parcels = parcels;
         r

@@ -69,6 +69,8 @@ pub struct StageB {
     warnings: Vec<Warning>,
     watch: Watch,
     two_way: Option<AirCoupling>,
+    suspended: Vec<crate::splash::Parcel>,
+    mist_at_birth: f64,
 }
 
 impl std::fmt::Debug for StageB {
@@ -92,7 +94,9 @@ impl StageB {
         let cloud = Cloud::new(scene)?;
         let two_way = match scene.cloud.coupling {
             CloudCoupling::OneWay => None,
-            CloudCoupling::TwoWay => Some(AirCoupling::new(cloud.fluid(), scene.air_density())?),
+            CloudCoupling::TwoWay | CloudCoupling::TwoWayDrops => {
+                Some(AirCoupling::new(cloud.fluid(), scene.air_density())?)
+            }
         };
         Ok(Self {
             scene: scene.clone(),
@@ -111,6 +115,8 @@ impl StageB {
             warnings: scene_warnings(scene),
             watch: Watch::new(scene),
             two_way,
+            suspended: Vec::new(),
+            mist_at_birth: 0.0,
         })
     }
 
@@ -174,6 +180,12 @@ impl StageB {
     /// What struck the basin so far, by class and mass (kg).
     pub fn impacts(&self) -> ImpactTally {
         self.impacts
+    }
+
+    /// Splash water (kg) put into the mist at birth so far: the parcels of drops of at most
+    /// `cloud.mist_cutoff_diameter` with `cloud.mist_at_birth` ([`SprayPhase::emit`]).
+    pub fn mist_at_birth_kg(&self) -> f64 {
+        self.mist_at_birth
     }
 
     /// Parcels made into tracers so far (the `tracer_tau_fraction` shortcut).
@@ -276,9 +288,22 @@ impl StageB {
         mass: f64,
     ) -> Result<(), CouplingError> {
         let seed = self.scene.seed;
+        let mut fine = std::mem::take(&mut self.suspended);
+        fine.clear();
         self.spray
-            .emit(seed, id, origin, x, v, mass, self.time)
-            .map_err(CouplingError::from)
+            .emit(seed, id, origin, x, v, mass, self.time, &mut fine)?;
+        // Fine splash drops are mist from birth (`cloud.mist_at_birth`, SprayPhase::emit).
+        for p in &fine {
+            if self.cloud.fluid().contains(&p.position) {
+                self.cloud
+                    .expire(&p.position, &p.velocity, p.mass, p.diameter)?;
+                self.mist_at_birth += p.mass;
+            } else {
+                self.ledger.spray_left_grid += p.mass;
+            }
+        }
+        self.suspended = fine;
+        Ok(())
     }
 
     /// B2 for a particle handed over by stage A: its curtain parcels. With the previous method
@@ -382,7 +407,11 @@ impl StageB {
             }
             Some(c) => {
                 self.spray.step_two_way(c, self.cloud.fluid_mut(), dt)?;
-                self.curtain.step_two_way(c, self.cloud.fluid_mut(), dt)?;
+                if self.scene.cloud.coupling == CloudCoupling::TwoWay {
+                    self.curtain.step_two_way(c, self.cloud.fluid_mut(), dt)?;
+                } else {
+                    self.curtain.step(&self.cloud.air(), dt)?;
+                }
             }
         }
         self.time = t1;

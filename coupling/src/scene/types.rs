@@ -114,7 +114,14 @@ pub enum CloudCoupling {
     /// Drops feel the air (Eqs. 11–13), the air never feels the drops (the paper; default).
     #[default]
     OneWay,
-    /// Drag impulses go back to the air grid exactly (`two_way.rs`, `air_coupling.rs`).
+    /// The spray drops' drag impulses go back to the air grid exactly (`two_way.rs`,
+    /// `air_coupling.rs`); the curtain's parcels (the falling stream below the hand-over) feel
+    /// the air but do not push it.
+    TwoWayDrops,
+    /// The spray drops and the curtain's parcels both push the air (the falling stream drags
+    /// the air down: the plunge-pool wind; the default scene's choice). Also read as
+    /// `"two-way-drops-and-stream"`.
+    #[serde(alias = "two-way-drops-and-stream")]
     TwoWay,
 }
 
@@ -346,6 +353,12 @@ pub struct CloudScene {
     /// against 0.27 m/s, Gunn & Kinzer 1949). Unused with `mist = false`.
     #[serde(default = "default_mist_cutoff")]
     pub mist_cutoff_diameter: f64,
+    /// Splash drops of at most `mist_cutoff_diameter` are mist from birth instead of tracked
+    /// drops (the fine drops stay suspended in the turbulent air over the basin, which the
+    /// tracked drops, with no sub-grid dispersion, cannot: `SprayPhase::emit`, docs/cloud.md).
+    /// `false`: every drop is tracked until its lifetime ends (B4). Unused with `mist = false`.
+    #[serde(default = "default_mist")]
+    pub mist_at_birth: bool,
 }
 
 /// `cloud.mist` when a scene is read without the default scene (see [`CloudScene::mist`]).

@@ -2,7 +2,9 @@
 //! into the vapour, settles onto the basin and the water ledger balances to round-off with the
 //! mist lines; without mist the paper's B4 (vapour at once) is unchanged.
 
+use waterfall_coupling::nalgebra::Vector3;
 use waterfall_coupling::scene::{CloudBuoyancy, CloudCoupling};
+use waterfall_coupling::spray::{Origin, SprayPhase};
 use waterfall_coupling::{Ledger, RecordSource, Scene, StageB};
 
 use crate::two_way_stage_b::impacts;
@@ -110,4 +112,117 @@ fn mist_options_parse_and_the_cut_off_is_range_checked() {
     }
     let e = Scene::from_toml_str("[cloud]\nmist = \"yes\"\n").expect_err("a bool");
     assert!(e.to_string().contains("mist"), "{e}");
+}
+
+/// Φ(x), the standard normal distribution function, by Simpson's rule on the density from x
+/// to 0 (4000 intervals: error below 1e-12 for |x| ≤ 4).
+fn normal_cdf(x: f64) -> f64 {
+    let n = 4000;
+    let h = -x / n as f64;
+    let pdf = |t: f64| (-0.5 * t * t).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let mut sum = pdf(x) + pdf(0.0);
+    for k in 1..n {
+        sum += pdf(x + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    0.5 - sum * h / 3.0
+}
+
+#[test]
+fn fine_splash_drops_are_mist_at_birth_in_the_share_the_log_normal_gives() {
+    // The default scene: drops of D ≤ d_c = 100 µm are mist when made. Parcels carry equal
+    // masses and log-normal diameters (median 250 µm, σ_g 1.6, clamped to [50 µm, 3 mm]), so
+    // the suspended share of the spray mass is Φ(ln(d_c/D_50)/ln σ_g) = 0.0256.
+    let scene = Scene::default_scene();
+    assert!(scene.cloud.mist && scene.cloud.mist_at_birth);
+    let sp = &scene.spray;
+    let d_c = scene.cloud.mist_cutoff_diameter;
+    let share = normal_cdf((d_c / sp.diameter_median).ln() / sp.diameter_spread.ln());
+    let mut spray = SprayPhase::new(&scene).expect("spray");
+    let (x, v) = (Vector3::new(0.0, 5.0, 0.0), Vector3::new(3.0, 0.0, 30.0));
+    let events = 5000u64;
+    let mut fine = Vec::new();
+    for id in 0..events {
+        spray
+            .emit(
+                scene.seed,
+                id,
+                Origin::BasinImpact,
+                &x,
+                &v,
+                1.0,
+                0.0,
+                &mut fine,
+            )
+            .expect("emit");
+    }
+    let suspended: f64 = fine.iter().map(|p| p.mass).sum();
+    let tracked = spray.mass();
+    assert!(
+        ((suspended + tracked) - events as f64).abs() < 1e-9,
+        "mass kept: {suspended} + {tracked}"
+    );
+    assert!(fine.iter().all(|p| p.diameter <= d_c));
+    assert!(spray.view(0.0).diameters.iter().all(|d| *d > d_c));
+    // binomial sampling error of the share over the parcels, 4 σ
+    let parcels = (events * u64::from(sp.parcels_per_event)) as f64;
+    let sigma = (share * (1.0 - share) / parcels).sqrt();
+    let got = suspended / events as f64;
+    eprintln!("suspended share {got:.5}, log-normal {share:.5} ± {sigma:.5}");
+    assert!((share - 0.0256).abs() < 1e-3, "Φ = {share}");
+    assert!(
+        (got - share).abs() < 4.0 * sigma,
+        "{got} against {share} ± {sigma}"
+    );
+
+    // Off: every parcel is tracked.
+    let mut off = scene.clone();
+    off.cloud.mist_at_birth = false;
+    let mut spray = SprayPhase::new(&off).expect("spray");
+    let mut fine = Vec::new();
+    for id in 0..100 {
+        spray
+            .emit(
+                off.seed,
+                id,
+                Origin::BasinImpact,
+                &x,
+                &v,
+                1.0,
+                0.0,
+                &mut fine,
+            )
+            .expect("emit");
+    }
+    assert!(fine.is_empty() && (spray.mass() - 100.0).abs() < 1e-9);
+}
+
+#[test]
+fn mist_at_birth_puts_fine_splash_into_the_mist_and_the_ledger_balances() {
+    let mut at_birth = small_scene(true, CloudBuoyancy::Parcel);
+    at_birth.spray.lifetime = 10.0; // no drop expires within the 2 s run
+    let mut tracked = at_birth.clone();
+    tracked.cloud.mist_at_birth = false;
+    let (l1, r1, b1) = run(&at_birth);
+    let (l0, r0, b0) = run(&tracked);
+    eprintln!(
+        "at birth: {:.4e} kg made, mist {:.4e}; tracked: mist {:.4e}; residuals {r1:e} {r0:e}",
+        b1.mist_at_birth_kg(),
+        l1.mist,
+        l0.mist
+    );
+    assert!(r1 <= 1e-9 && r0 <= 1e-9, "{r1:e} {r0:e}");
+    assert_eq!(b0.mist_at_birth_kg(), 0.0);
+    assert_eq!(
+        l0.mist + l0.mist_deposited + l0.mist_outflow + l0.evaporated,
+        0.0
+    );
+    let made = b1.mist_at_birth_kg();
+    assert!(made > 0.0);
+    let accounted = l1.mist + l1.mist_deposited + l1.mist_outflow + l1.evaporated;
+    assert!(
+        (accounted - made).abs() <= 1e-9 * made,
+        "mist made {made} kg, accounted {accounted} kg"
+    );
+    // the Fig. 4 book-keeping: all of it was born at the basin
+    assert!(b1.cloud_origin().beside_fraction() == 0.0);
 }

@@ -11,9 +11,11 @@ use waterfall_coupling::spray::{Origin, SprayPhase};
 use waterfall_coupling::{RecordSource, Scene, StageB};
 
 /// The default scene on a small grid (12 m × 10 m × 20 m, h = 1 m), C_a = 0.01 so the
-/// impacts make ~1500 kg/s of spray, drop lifetime 10 s (no vapour within the test).
+/// impacts make ~1500 kg/s of spray, drop lifetime 10 s (no vapour within the test), every
+/// drop tracked (`mist_at_birth` off: no mist loads the air, so one-way air stays at rest).
 fn small_scene(coupling: CloudCoupling) -> Scene {
     let mut s = Scene::default_scene();
+    s.cloud.mist_at_birth = false;
     s.cloud.cells = [12, 10, 20];
     s.cloud.cell_size = 1.0;
     s.cloud.origin = [-6.0, 0.0, 0.0];
@@ -117,7 +119,16 @@ fn exchange_step_conserves_drop_plus_air_momentum_up_to_gravity_and_walls() {
         let x = Vector3::new(-0.3, 0.6, z);
         let v = Vector3::new(2.0, 1.0, -3.0);
         spray
-            .emit(scene.seed, k as u64, Origin::BasinImpact, &x, &v, 50.0, 0.0)
+            .emit(
+                scene.seed,
+                k as u64,
+                Origin::BasinImpact,
+                &x,
+                &v,
+                50.0,
+                0.0,
+                &mut Vec::new(),
+            )
             .expect("emit");
     }
     let momentum = |spray: &SprayPhase, cloud: &Cloud, ex: &AirCoupling| {
@@ -163,6 +174,14 @@ fn coupling_option_defaults_to_two_way_and_rejects_unknown_values() {
     let one = Scene::DEFAULT_TOML.replace(line, "coupling = \"one-way\"");
     let s = Scene::from_toml_str(&one).expect("one-way parses");
     assert_eq!(s.cloud.coupling, CloudCoupling::OneWay);
+    for (text, want) in [
+        ("two-way-drops", CloudCoupling::TwoWayDrops),
+        ("two-way-drops-and-stream", CloudCoupling::TwoWay),
+        ("two-way", CloudCoupling::TwoWay),
+    ] {
+        let t = Scene::DEFAULT_TOML.replace(line, &format!("coupling = \"{text}\""));
+        assert_eq!(Scene::from_toml_str(&t).expect(text).cloud.coupling, want);
+    }
     let bad = Scene::DEFAULT_TOML.replace(line, "coupling = \"three-way\"");
     let e = Scene::from_toml_str(&bad).expect_err("unknown coupling refused");
     assert!(

@@ -9,7 +9,9 @@
 //! `waterfall charts --quick` runs a small configuration of every chart (used by a test so
 //! the charts cannot silently rot); the full run writes `charts/*.png` and
 //! `charts/summary.txt` (`--out docs/charts` for the committed ones) (the key numbers as text).
+//! `waterfall charts --runs RUN...` instead charts the cloud of finished runs ([`cloud`]).
 
+pub mod cloud;
 pub mod data;
 pub mod droplet;
 pub mod fluids;
@@ -33,6 +35,11 @@ pub struct ChartsArgs {
     /// Only the charts whose file name contains this text.
     #[arg(long)]
     pub only: Option<String>,
+    /// Instead of the crate charts: the cloud of these finished run folders side by side
+    /// (`cloud_runs.png`: mass, top and plunge-zone air against time; each folder holds the
+    /// run's `scene.toml` and `cloud.csv`).
+    #[arg(long, num_args = 1..)]
+    pub runs: Vec<PathBuf>,
 }
 
 /// The size of the run.
@@ -77,6 +84,18 @@ pub fn groups() -> Vec<(&'static str, ChartFn)> {
 pub fn run(args: &ChartsArgs) -> Result<()> {
     let cfg = Config { quick: args.quick };
     std::fs::create_dir_all(&args.out).map_err(CliError::write(&args.out))?;
+    if !args.runs.is_empty() {
+        let outcome = cloud::from_runs(&args.runs, &args.out)?;
+        let path = args.out.join("cloud_runs.txt");
+        let text = outcome.summary.join("\n") + "\n";
+        std::fs::write(&path, text).map_err(CliError::write(&path))?;
+        eprintln!(
+            "wrote {} and {}",
+            outcome.files[0].display(),
+            path.display()
+        );
+        return Ok(());
+    }
     let mut summary = Vec::new();
     for (name, f) in groups() {
         if let Some(o) = &args.only

@@ -223,6 +223,7 @@ pub fn stage_b(
         mist_deposited_kg: l.mist_deposited,
         mist_outflow_kg: l.mist_outflow,
         evaporated_kg: l.evaporated,
+        mist_at_birth_kg: b.mist_at_birth_kg(),
         max_relative_residual: b.max_relative_residual(),
         cloud_from_basin_kg: o.from_basin,
         cloud_beside_stream_kg: o.beside_stream,
@@ -255,12 +256,13 @@ pub fn stage_b(
 }
 
 /// The cloud's measures of this frame (`cloud.csv`): the spray vapour above the basin.
+/// The frame's plume measures of the visible cloud: the mist (`cloud.mist`, issue 12: "the
+/// highest cells above 1 % of the peak mist density"), else the vapour (the paper's cloud).
 fn plume(b: &StageB, scene: &Scene) -> Plume {
     let f = b.fluid();
-    Plume::measure(
-        f,
-        f.vapour_field().values,
-        scene.basin.surface_height,
-        b.time(),
-    )
+    let density = match b.mist() {
+        Some(m) => &m.mass[..],
+        None => f.vapour_field().values,
+    };
+    Plume::measure(f, density, scene.basin.surface_height, b.time())
 }

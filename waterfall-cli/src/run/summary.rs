@@ -60,6 +60,10 @@ pub struct StageBSummary {
     /// Mist evaporated into the cloud's vapour since the start (kg).
     #[serde(default)]
     pub evaporated_kg: f64,
+    /// Splash water put into the mist at birth since the start (kg): drops of at most
+    /// `cloud.mist_cutoff_diameter` with `cloud.mist_at_birth`.
+    #[serde(default)]
+    pub mist_at_birth_kg: f64,
     /// Largest relative ledger residual over all steps.
     pub max_relative_residual: f64,
     /// Cloud mass first born within the basin zone (kg).
@@ -95,7 +99,8 @@ pub struct StageBSummary {
     /// Largest air speed at an evaluated impact (m/s).
     #[serde(default)]
     pub eq4_max_air_speed: f64,
-    /// Cloud top above the basin surface at the end (m; `cloud.csv`, issue 12).
+    /// Cloud top above the basin surface at the end (m; `cloud.csv`, issue 12): of the mist
+    /// with `cloud.mist`, else of the vapour.
     #[serde(default)]
     pub cloud_top_m: f64,
     /// Horizontal radius of the cloud at the end (m).
