@@ -127,19 +127,11 @@ fn normal_cdf(x: f64) -> f64 {
     0.5 - sum * h / 3.0
 }
 
-#[test]
-fn fine_splash_drops_are_mist_at_birth_in_the_share_the_log_normal_gives() {
-    // The default scene: drops of D ≤ d_c = 100 µm are mist when made. Parcels carry equal
-    // masses and log-normal diameters (median 250 µm, σ_g 1.6, clamped to [50 µm, 3 mm]), so
-    // the suspended share of the spray mass is Φ(ln(d_c/D_50)/ln σ_g) = 0.0256.
-    let scene = Scene::default_scene();
-    assert!(scene.cloud.mist && scene.cloud.mist_at_birth);
-    let sp = &scene.spray;
-    let d_c = scene.cloud.mist_cutoff_diameter;
-    let share = normal_cdf((d_c / sp.diameter_median).ln() / sp.diameter_spread.ln());
-    let mut spray = SprayPhase::new(&scene).expect("spray");
+/// `events` basin impacts of 1 kg of spray each at one point, launched at 30 m/s: the tracked
+/// spray and the parcels set aside as mist at birth.
+fn splash(scene: &Scene, events: u64) -> (SprayPhase, Vec<waterfall_coupling::splash::Parcel>) {
+    let mut spray = SprayPhase::new(scene).expect("spray");
     let (x, v) = (Vector3::new(0.0, 5.0, 0.0), Vector3::new(3.0, 0.0, 30.0));
-    let events = 5000u64;
     let mut fine = Vec::new();
     for id in 0..events {
         spray
@@ -155,6 +147,21 @@ fn fine_splash_drops_are_mist_at_birth_in_the_share_the_log_normal_gives() {
             )
             .expect("emit");
     }
+    (spray, fine)
+}
+
+#[test]
+fn fine_splash_drops_are_mist_at_birth_in_the_share_the_log_normal_gives() {
+    // The default scene: drops of D ≤ d_c = 100 µm are mist when made. Parcels carry equal
+    // masses and log-normal diameters (median 250 µm, σ_g 1.6, clamped to [50 µm, 3 mm]), so
+    // the suspended share of the spray mass is Φ(ln(d_c/D_50)/ln σ_g) = 0.0256.
+    let scene = Scene::default_scene();
+    assert!(scene.cloud.mist && scene.cloud.mist_at_birth);
+    let sp = &scene.spray;
+    let d_c = scene.cloud.mist_cutoff_diameter;
+    let share = normal_cdf((d_c / sp.diameter_median).ln() / sp.diameter_spread.ln());
+    let (spray, fine) = splash(&scene, 5000);
+    let events = 5000u64;
     let suspended: f64 = fine.iter().map(|p| p.mass).sum();
     let tracked = spray.mass();
     assert!(
@@ -177,22 +184,7 @@ fn fine_splash_drops_are_mist_at_birth_in_the_share_the_log_normal_gives() {
     // Off: every parcel is tracked.
     let mut off = scene.clone();
     off.cloud.mist_at_birth = false;
-    let mut spray = SprayPhase::new(&off).expect("spray");
-    let mut fine = Vec::new();
-    for id in 0..100 {
-        spray
-            .emit(
-                off.seed,
-                id,
-                Origin::BasinImpact,
-                &x,
-                &v,
-                1.0,
-                0.0,
-                &mut fine,
-            )
-            .expect("emit");
-    }
+    let (spray, fine) = splash(&off, 100);
     assert!(fine.is_empty() && (spray.mass() - 100.0).abs() < 1e-9);
 }
 

@@ -12,6 +12,7 @@ fn quick_charts_are_written_and_readable() {
         out: out.clone(),
         quick: true,
         only: None,
+        runs: Vec::new(),
     })
     .unwrap();
     for (name, _) in groups() {
