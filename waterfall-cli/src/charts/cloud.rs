@@ -1,7 +1,7 @@
 //! The spray cloud of finished runs, side by side: `waterfall charts --runs RUN...`.
 //!
-//! Each run folder's `cloud.csv` (one row per frame, [`Plume`]) gives the cloud's mass
-//! (vapour + mist, kg), its top above the basin (m: the upper face of the highest cell above
+//! Each run folder's `cloud.csv` (one row per frame, [`Plume`]) gives the cloud's mass (kg:
+//! the mist when the run has `cloud.mist`, else the vapour), its top above the basin (m: the upper face of the highest cell above
 //! 1 % of the frame's peak density) and the fastest air within 10 m of the basin (m/s); the
 //! run's `scene.toml` names it by what the comparison varies: `cloud.coupling`,
 //! `spray.attenuation` (C_a of Eq. 4) and `cloud.mist_at_birth`. Nothing is simulated here:
@@ -64,42 +64,68 @@ fn read_run(dir: &Path) -> Result<RunCloud> {
 /// A run folder without a readable scene or `cloud.csv`, or the chart cannot be written.
 pub fn from_runs(runs: &[PathBuf], out: &Path) -> Result<Outcome> {
     let runs: Vec<RunCloud> = runs.iter().map(|d| read_run(d)).collect::<Result<_>>()?;
-    let series = |f: fn(&Plume) -> f64| -> Vec<Series> {
+    // One legend, in panel (a), above the data: its mass axis reaches 30 times the largest
+    // cloud.
+    let series = |f: fn(&Plume) -> f64, legend: bool| -> Vec<Series> {
         runs.iter()
             .enumerate()
             .map(|(i, r)| {
                 let pts = r.frames.iter().map(|p| (p.time, f(p))).collect();
-                Series::new(r.label.clone(), pts, colour(i))
+                let label = if legend {
+                    r.label.clone()
+                } else {
+                    String::new()
+                };
+                Series::new(label, pts, colour(i))
             })
             .collect()
     };
+    let t_end = runs
+        .iter()
+        .filter_map(|r| r.frames.last())
+        .map(|p| p.time)
+        .fold(0.0, f64::max);
     let panel = |title: &str, y: &str, log_y: bool, s: Vec<Series>| Chart {
         title: title.into(),
         x_label: "time of stage B (s)".into(),
         y_label: y.into(),
         log_y,
         series: s,
+        x_range: Some((0.0, t_end)),
         legend: Legend::UpperLeft,
         ..Chart::default()
     };
+    let m_max = runs
+        .iter()
+        .flat_map(|r| r.frames.iter().map(|p| p.mass))
+        .fold(0.0, f64::max);
+    let m_min = runs
+        .iter()
+        .flat_map(|r| r.frames.iter().map(|p| p.mass))
+        .filter(|m| *m > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let mut mass = panel(
+        "(a) cloud in the grid (mist with cloud.mist, else vapour)",
+        "kg",
+        true,
+        series(|p| p.mass, true),
+    );
+    if m_max > 0.0 && m_min.is_finite() {
+        mass.y_range = Some((m_min / 2.0, 30.0 * m_max));
+    }
     let charts = [
+        mass,
         panel(
-            "(a) cloud mass: vapour + mist in the grid",
-            "kg",
-            true,
-            series(|p| p.mass),
-        ),
-        panel(
-            "(b) cloud top above the basin (cells over 1 % of the peak)",
+            "(b) its top above the basin (cells over 1 % of the peak)",
             "m",
             false,
-            series(|p| p.top),
+            series(|p| p.top, false),
         ),
         panel(
             "(c) fastest air within 10 m of the basin",
             "m/s",
             false,
-            series(|p| p.plunge_air_speed),
+            series(|p| p.plunge_air_speed, false),
         ),
     ];
     let file = out.join("cloud_runs.png");

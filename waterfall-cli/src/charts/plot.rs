@@ -326,6 +326,9 @@ where
             Marker::Ring => markers!(Circle::new((0, 0), 7, col.stroke_width(2))),
         }
     }
+    if c.series.iter().all(|s| s.label.is_empty()) {
+        return Ok(());
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
