@@ -66,6 +66,7 @@
 mod air;
 mod boundary;
 mod classify;
+mod dfsph;
 mod emitter;
 mod eos;
 mod error;
@@ -86,6 +87,7 @@ mod wcsph;
 pub use air::AirDrag;
 pub use boundary::Wall;
 pub use classify::{Classifier, ParticleClass};
+pub use dfsph::{DfsphParams, DfsphStats, PressureSolver};
 pub use emitter::{EmissionPattern, LipEmission, LipEmitter, LipLattice, MAX_LAYER_POINTS};
 pub use eos::TaitEos;
 pub use error::{BlowUpCheck, SolverError, StabilityLimit};

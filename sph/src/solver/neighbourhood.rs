@@ -26,6 +26,9 @@ pub(super) struct Neighbourhood<T: SolverFloat, const D: usize> {
     pub fluid_sum: Vec<T>,
     /// `Σ_k ψ_k W_d(x_ik)` over the boundary neighbours, kg/m^D.
     pub boundary_sum: Vec<T>,
+    /// The permutation of the last sort: particle `i` of the sorted arrays is candidate
+    /// `perm[i]` (DFSPH carries its warm-start pressures through it).
+    pub perm: Vec<u32>,
 }
 
 impl<T: SolverFloat, const D: usize> Neighbourhood<T, D> {
@@ -57,6 +60,7 @@ impl<T: SolverFloat, const D: usize> Neighbourhood<T, D> {
                 *id = ids[j as usize];
             });
         self.grid = grid;
+        self.perm = perm;
         let t1 = Instant::now();
         timings.sort = (t1 - t0).as_secs_f64();
         // Neighbour lists with the density sums fused in: fluid Σ_j W_d, boundary Σ_k ψ_k W_d.

@@ -3,6 +3,7 @@
 use nalgebra::SVector;
 
 use super::air::AirDrag;
+use super::dfsph::PressureSolver;
 use super::error::{SolverError, invalid};
 use super::float::{SolverFloat, lit, to_f64};
 
@@ -126,6 +127,9 @@ pub struct SolverParams<T, const D: usize> {
     /// Blow-up detector: a step whose largest density exceeds this multiple of ρ0 fails
     /// (dimensionless, > 1), default 1.5 (a 50 % compression in a model built for 1 %).
     pub max_density_ratio: T,
+    /// The pressure solver: [`PressureSolver::Wcsph`] (the default, the Tait equation of
+    /// state) or [`PressureSolver::Dfsph`] (divergence-free SPH, Bender & Koschier 2015/2017).
+    pub pressure_solver: PressureSolver<T>,
 }
 
 impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
@@ -155,6 +159,7 @@ impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
             viscous_number: lit(0.125),
             max_dt: lit(0.01),
             max_density_ratio: lit(1.5),
+            pressure_solver: PressureSolver::Wcsph,
         }
     }
 
@@ -253,6 +258,9 @@ impl<T: SolverFloat, const D: usize> SolverParams<T, D> {
                 to_f64(self.max_density_ratio),
                 "must be finite and > 1",
             ));
+        }
+        if let PressureSolver::Dfsph(d) = &self.pressure_solver {
+            d.validate()?;
         }
         Ok(())
     }

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::boundary::{Wall, lattice_gradient_moment, lattice_kernel_sum};
 use super::classify::{Classifier, ParticleClass};
+use super::dfsph::{DfsphState, PressureSolver};
 use super::emitter::{EmitterState, hold_inflow_buffers};
 use super::eos::TaitEos;
 use super::error::{SolverError, StabilityLimit};
@@ -24,38 +25,62 @@ use super::report::{StepReport, StepTimings};
 use super::scene::Scene;
 use super::sink::{RemovalCause, RemovalEvent, Sink};
 
-/// The weakly compressible SPH solver (see the [module docs](super)).
+/// The candidates of a step after the drift, the leak guard, the sinks and the emitters
+/// ([`Solver::confine_remove_emit`]).
+pub(super) struct Drifted<T, const D: usize> {
+    /// Positions, m.
+    pub xs: Vec<SVector<T, D>>,
+    /// Velocities, m/s.
+    pub vs: Vec<SVector<T, D>>,
+    /// Identifiers.
+    pub ids: Vec<u64>,
+    /// The removal events of the step.
+    pub removed: Vec<RemovalEvent<T, D>>,
+    /// Leak-guard corrections of the step.
+    pub corrections: u64,
+    /// The emitters' accumulators before the step (restored if the step fails).
+    pub saved_emitters: Vec<(T, usize)>,
+    /// Particles emitted in the step.
+    pub emitted: usize,
+    /// The next free identifier after the step.
+    pub next_id: u64,
+}
+
+/// The SPH solver, weakly compressible (WCSPH, the default) or divergence-free (DFSPH,
+/// [`PressureSolver::Dfsph`](super::PressureSolver::Dfsph)); see the [module docs](super).
 ///
 /// Particles are re-ordered by grid cell at every step for memory locality: indices change
 /// between steps, [`Solver::ids`] follows a particle.
 #[derive(Debug, Clone)]
 pub struct Solver<T: SolverFloat, const D: usize> {
-    params: SolverParams<T, D>,
-    forces: ForceContext<T, D>,
-    domain_min: SVector<T, D>,
-    domain_max: SVector<T, D>,
-    boundary: Boundary<T, D>,
-    walls: Vec<Wall<T, D>>,
-    wall_layers: i64,
-    wall_corrections: u64,
-    fluid: Fluid<T, D>,
-    next: Fluid<T, D>,
-    neighbourhood: Neighbourhood<T, D>,
-    prr: Vec<T>,
-    emitters: Vec<EmitterState<T, D>>,
-    sinks: Vec<Sink<T, D>>,
-    gradient_moment: T,
-    density_moment: T,
-    time: T,
-    steps: u64,
-    next_id: u64,
-    max_speed_now: T,
-    max_accel_now: T,
-    interacting_now: usize,
-    emitted_particles: u64,
-    removed_particles: u64,
-    left_domain: u64,
-    timings: StepTimings,
+    pub(super) params: SolverParams<T, D>,
+    pub(super) forces: ForceContext<T, D>,
+    pub(super) domain_min: SVector<T, D>,
+    pub(super) domain_max: SVector<T, D>,
+    pub(super) boundary: Boundary<T, D>,
+    pub(super) walls: Vec<Wall<T, D>>,
+    pub(super) wall_layers: i64,
+    pub(super) wall_corrections: u64,
+    pub(super) fluid: Fluid<T, D>,
+    pub(super) next: Fluid<T, D>,
+    pub(super) neighbourhood: Neighbourhood<T, D>,
+    pub(super) prr: Vec<T>,
+    pub(super) emitters: Vec<EmitterState<T, D>>,
+    pub(super) sinks: Vec<Sink<T, D>>,
+    pub(super) gradient_moment: T,
+    pub(super) density_moment: T,
+    pub(super) time: T,
+    pub(super) steps: u64,
+    pub(super) next_id: u64,
+    pub(super) max_speed_now: T,
+    pub(super) max_accel_now: T,
+    pub(super) interacting_now: usize,
+    pub(super) emitted_particles: u64,
+    pub(super) removed_particles: u64,
+    pub(super) left_domain: u64,
+    pub(super) timings: StepTimings,
+    /// The DFSPH state when [`SolverParams::pressure_solver`] is DFSPH, `None` for WCSPH.
+    pub(super) dfsph: Option<Box<DfsphState<T, D>>>,
 }
 
 impl<T: SolverFloat, const D: usize> Scene<T, D> {
@@ -125,8 +150,16 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         let mut xs = Vec::new();
         let mut vs = Vec::new();
         let g = params.gravity.norm();
+        let incompressible = matches!(params.pressure_solver, PressureSolver::Dfsph(_));
         for b in &scene.fluid_blocks {
-            b.fill(dx, g, params.rest_density, &eos, &mut xs, &mut vs);
+            if incompressible && b.hydrostatic {
+                // DFSPH holds ρ0: the hydrostatic block is the plain lattice.
+                let mut plain = b.clone();
+                plain.hydrostatic = false;
+                plain.fill(dx, g, params.rest_density, &eos, &mut xs, &mut vs);
+            } else {
+                b.fill(dx, g, params.rest_density, &eos, &mut xs, &mut vs);
+            }
         }
         for p in &scene.particles {
             xs.push(p.position);
@@ -161,6 +194,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             removed_particles: 0,
             left_domain: 0,
             timings: StepTimings::default(),
+            dfsph: None,
         };
         if xs.is_empty() && solver.emitters.is_empty() {
             return Err(SolverError::InvalidScene(
@@ -178,13 +212,22 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         solver.max_speed_now = stats.max_speed;
         solver.max_accel_now = stats.max_accel;
         solver.interacting_now = stats.interacting;
+        if let PressureSolver::Dfsph(dp) = solver.params.pressure_solver {
+            let stats = solver.start_dfsph(dp);
+            solver.max_accel_now = stats.max_accel;
+        }
         std::mem::swap(&mut solver.fluid, &mut solver.next);
         Ok(solver)
     }
 
     /// Sorts the candidate particles by cell into `self.next` (x, v, id) and builds the
     /// neighbour lists.
-    fn sort_into_next(&mut self, xs: &[SVector<T, D>], vs: &[SVector<T, D>], ids: &[u64]) {
+    pub(super) fn sort_into_next(
+        &mut self,
+        xs: &[SVector<T, D>],
+        vs: &[SVector<T, D>],
+        ids: &[u64],
+    ) {
         self.neighbourhood.sort_into(
             &self.forces.kernels,
             &self.boundary,
@@ -220,16 +263,22 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         stats
     }
 
-    /// The time-step limits for the current state.
+    /// The time-step limits for the current state. With DFSPH the CFL limit is on the flow
+    /// speed alone, `C_cfl h / v_max` (no sound speed).
     pub fn limits(&self) -> StepLimits<T> {
-        StepLimits::of_state(
+        let mut limits = StepLimits::of_state(
             &self.params,
             self.forces.kernels.h,
             self.forces.eos.sound_speed,
             self.max_speed_now,
             self.max_accel_now,
             self.interacting_now,
-        )
+        );
+        if self.dfsph.is_some() {
+            limits.cfl =
+                super::dfsph::flow_cfl(&self.params, self.forces.kernels.h, self.max_speed_now);
+        }
+        limits
     }
 
     /// Advances the scene by one step: emit (A2), drift, remove in sinks (A2), classify (A3),
@@ -244,8 +293,12 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         rayon::scope(|_| self.step_inner(size))
     }
 
-    fn step_inner(&mut self, size: StepSize<T>) -> Result<StepReport<T, D>, SolverError> {
-        let start = Instant::now();
+    /// The step size of `size` against the current limits: (dt, limits, allowed dt, the limit
+    /// a fixed step exceeds).
+    pub(super) fn choose_dt(
+        &self,
+        size: StepSize<T>,
+    ) -> Result<(T, StepLimits<T>, T, Option<StabilityLimit>), SolverError> {
         let limits = self.limits();
         let allowed = limits.allowed();
         let dt = match size {
@@ -261,10 +314,17 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 dt
             }
         };
-        let exceeded = limits.exceeded_by(dt);
+        Ok((dt, limits, allowed, limits.exceeded_by(dt)))
+    }
+
+    fn step_inner(&mut self, size: StepSize<T>) -> Result<StepReport<T, D>, SolverError> {
+        if self.dfsph.is_some() {
+            return self.step_dfsph(size);
+        }
+        let start = Instant::now();
+        let (dt, limits, allowed, exceeded) = self.choose_dt(size)?;
         let half = dt * lit(0.5);
         let t0 = self.time;
-        let t1 = t0 + dt;
 
         // Kick (half) and drift.
         let n = self.fluid.x.len();
@@ -277,6 +337,31 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                 (self.fluid.x[i] + vh * dt, vh)
             })
             .unzip_into_vecs(&mut xs, &mut vs);
+        let drifted = self.confine_remove_emit(xs, vs, t0, dt, &mut []);
+
+        // Neighbours, densities, forces, final kick.
+        self.timings.drift_sinks_emit = start.elapsed().as_secs_f64();
+        self.sort_into_next(&drifted.xs, &drifted.vs, &drifted.ids);
+        let stats = self.evaluate(half);
+        let c = self.forces.eos.sound_speed;
+        self.finish_step(drifted, stats, c, (dt, limits, allowed, exceeded))
+    }
+
+    /// The part of a step after the drift that does not depend on the pressure solver: the
+    /// leak guard, the sinks and domain exits (A2) and the emitters (A2), on the drifted
+    /// candidates `xs`, `vs` (m, m/s; in the order of `self.fluid`) of the step from `t0` over
+    /// `dt` (s). Each array of `carry` (in the order of `self.fluid`) is compacted with the
+    /// removals and extended with zeros for the emitted particles.
+    pub(super) fn confine_remove_emit(
+        &mut self,
+        mut xs: Vec<SVector<T, D>>,
+        mut vs: Vec<SVector<T, D>>,
+        t0: T,
+        dt: T,
+        carry: &mut [&mut Vec<T>],
+    ) -> Drifted<T, D> {
+        let t1 = t0 + dt;
+        let n = xs.len();
         let mut ids = self.fluid.id.clone();
 
         // The leak guard: a particle that crossed a wall face is put back in front of it.
@@ -338,12 +423,18 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
                     xs[w] = xs[i];
                     vs[w] = vs[i];
                     ids[w] = ids[i];
+                    for c in carry.iter_mut() {
+                        c[w] = c[i];
+                    }
                     w += 1;
                 }
             }
             xs.truncate(w);
             vs.truncate(w);
             ids.truncate(w);
+            for c in carry.iter_mut() {
+                c.truncate(w);
+            }
         }
 
         // Emitters (A2).
@@ -364,14 +455,36 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             ids.push(next_id);
             next_id += 1;
         }
+        for c in carry.iter_mut() {
+            c.resize(xs.len(), T::zero());
+        }
+        Drifted {
+            xs,
+            vs,
+            ids,
+            removed,
+            corrections,
+            saved_emitters,
+            emitted,
+            next_id,
+        }
+    }
 
-        // Neighbours, densities, forces, final kick.
-        self.timings.drift_sinks_emit = start.elapsed().as_secs_f64();
-        self.sort_into_next(&xs, &vs, &ids);
-        let stats = self.evaluate(half);
-
-        if let Some((detector, check)) = stats.detect(&self.params, self.forces.eos.sound_speed) {
-            for (e, (acc, count)) in self.emitters.iter_mut().zip(saved_emitters) {
+    /// The end of a step, common to both pressure solvers: the blow-up detector on the
+    /// candidate state `self.next` (`stats`; `c` the speed an interacting particle may not
+    /// exceed, m/s), then the commit. `chosen` is what [`Solver::choose_dt`] returned.
+    pub(super) fn finish_step(
+        &mut self,
+        drifted: Drifted<T, D>,
+        stats: Stats<T>,
+        c: T,
+        chosen: (T, StepLimits<T>, T, Option<StabilityLimit>),
+    ) -> Result<StepReport<T, D>, SolverError> {
+        let (dt, limits, allowed, exceeded) = chosen;
+        let t0 = self.time;
+        let t1 = t0 + dt;
+        if let Some((detector, check)) = stats.detect(&self.params, c) {
+            for (e, (acc, count)) in self.emitters.iter_mut().zip(drifted.saved_emitters) {
                 e.accumulated = acc;
                 e.emitted_particles = count;
             }
@@ -390,15 +503,16 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         }
 
         // Commit.
+        let removed = drifted.removed;
         std::mem::swap(&mut self.fluid, &mut self.next);
-        self.next_id = next_id;
+        self.next_id = drifted.next_id;
         self.time = t1;
         self.steps += 1;
         self.max_speed_now = stats.max_speed;
         self.max_accel_now = stats.max_accel;
         self.interacting_now = stats.interacting;
-        self.emitted_particles += emitted as u64;
-        self.wall_corrections += corrections;
+        self.emitted_particles += drifted.emitted as u64;
+        self.wall_corrections += drifted.corrections;
         self.removed_particles += removed.len() as u64;
         self.left_domain += removed
             .iter()
@@ -408,7 +522,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             dt,
             time: t1,
             removed,
-            emitted,
+            emitted: drifted.emitted,
             limits,
             limit_exceeded: exceeded,
             timings: self.timings,
@@ -458,12 +572,14 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
         &self.fluid.a
     }
 
-    /// Summed densities (poly6 with the boundary term), kg/m³ (kg/m² in 2D).
+    /// Summed densities with the boundary term, kg/m³ (kg/m² in 2D): poly6 with WCSPH, the
+    /// renormalised spiky kernel with DFSPH ([`PressureSolver::Dfsph`]).
     pub fn densities(&self) -> &[T] {
         &self.fluid.rho
     }
 
-    /// Tait pressures, Pa (N/m in 2D).
+    /// Pressures, Pa (N/m in 2D): the Tait pressures with WCSPH; with DFSPH the pressure of
+    /// the last step's two solves, `p_i = M ρ_i (κ_i + κ^v_i)` (see [`PressureSolver::Dfsph`]).
     pub fn pressures(&self) -> &[T] {
         &self.fluid.p
     }

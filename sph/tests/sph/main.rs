@@ -1,6 +1,7 @@
 //! Verification and validation tests of `waterfall-sph` (one test binary, a module per area).
 
 mod dam_break;
+mod dfsph;
 mod emission;
 mod hydrostatic;
 mod kernels;
