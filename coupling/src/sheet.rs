@@ -166,7 +166,9 @@ impl Scene {
         let top = self.expected_top_speed();
         let c = self.sound_speed();
         let limit = if s.handover { MACH_MARGIN } else { 1.0 };
-        if top > limit * c {
+        // DFSPH has no equation of state, so no Mach limit (its step follows the flow speed).
+        let wcsph = s.solver == crate::stream_fields::StreamSolver::Wcsph;
+        if wcsph && top > limit * c {
             return Err(SceneError::Inconsistent {
                 field: "stream.sound_speed_scale".into(),
                 message: format!(

@@ -49,6 +49,9 @@ impl StageA {
         params.alpha_iso = s.alpha_iso;
         params.max_dt = s.max_dt;
         params.gravity = Vector3::new(0.0, 0.0, -scene.air.gravity);
+        if s.solver == crate::stream_fields::StreamSolver::Dfsph {
+            params.pressure_solver = waterfall_sph::solver::PressureSolver::dfsph();
+        }
         if s.air_drag_coefficient > 0.0 {
             params.air_drag = Some(AirDrag {
                 air_density: scene.air_density(),

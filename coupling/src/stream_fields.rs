@@ -60,3 +60,22 @@ impl Emission {
         *self == Emission::Layers
     }
 }
+
+/// The SPH pressure solver of stage A ([`crate::scene::StreamScene::solver`]; issue 17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StreamSolver {
+    /// Weakly compressible SPH (Tait equation of state; the step and the Mach limit follow the
+    /// sound speed `sound_speed_scale / √0.01`).
+    #[default]
+    Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2015/2017; `waterfall_sph::solver::PressureSolver`):
+    /// the step follows the flow speed only, no Mach limit.
+    Dfsph,
+}
+
+impl StreamSolver {
+    pub(crate) fn is_wcsph(&self) -> bool {
+        *self == StreamSolver::Wcsph
+    }
+}

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::stream_fields::{Emission, LipModel};
+pub use crate::stream_fields::{Emission, LipModel, StreamSolver};
 use crate::stream_fields::{
     default_parcels_per_particle, default_thin_sheet_fraction, default_turbulence_intensity,
     is_default_parcels_per_particle, is_default_thin_sheet_fraction,
@@ -236,6 +236,10 @@ pub struct StreamScene {
         skip_serializing_if = "is_default_parcels_per_particle"
     )]
     pub parcels_per_particle: u32,
+    /// The SPH pressure solver: `wcsph` (default) or `dfsph` (divergence-free SPH, Bender &
+    /// Koschier 2015/2017: the step follows the flow speed only, so no Mach limit).
+    #[serde(default, skip_serializing_if = "StreamSolver::is_wcsph")]
+    pub solver: StreamSolver,
 }
 
 /// The basin: its water surface and the plunge zone.

@@ -134,7 +134,11 @@ impl Scene {
             s.particle_spacing,
             s.sound_speed_scale,
         );
-        let c = p.max_speed / p.density_error.sqrt();
+        // DFSPH's step follows the flow speed only (no sound speed).
+        let c = match s.solver {
+            crate::stream_fields::StreamSolver::Wcsph => p.max_speed / p.density_error.sqrt(),
+            crate::stream_fields::StreamSolver::Dfsph => p.max_speed,
+        };
         let dt_a = s
             .max_dt
             .min(p.cfl_number * s.smoothing_ratio * s.particle_spacing / c);

@@ -147,3 +147,40 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         );
     }
 }
+
+/// `stream.solver = "dfsph"` (issue 17): the small scene's stream by divergence-free SPH runs
+/// both stages, its water balance holds, and it hands over the same water as WCSPH within 5 %.
+#[test]
+fn dfsph_stream_runs_both_stages_and_hands_over_the_water_of_wcsph() {
+    let wcsph = small_scene("e2e-wcsph");
+    let mut dfsph = small_scene("e2e-dfsph");
+    dfsph.stream.solver = waterfall_coupling::scene::StreamSolver::Dfsph;
+    let text = dfsph.to_toml_string();
+    assert!(text.contains("solver = \"dfsph\""), "written out");
+    assert_eq!(
+        waterfall_coupling::Scene::from_toml_str(&text).unwrap(),
+        dfsph
+    );
+    let mut handed = Vec::new();
+    for s in [&wcsph, &dfsph] {
+        let dir = RunDir::new(&scratch("solver").join(&s.name));
+        let (a, end) = run::stage_a(s, &dir, &quiet()).unwrap();
+        assert_eq!(end, Ending::Finished);
+        assert!(a.residual_kg.abs() < 1e-9 * a.emitted_kg.max(1.0), "{a:?}");
+        let (b, end, _) = run::stage_b(s, &dir.record(), &dir, &quiet()).unwrap();
+        assert_eq!(end, Ending::Finished);
+        assert!(
+            b.max_relative_residual < 1e-12,
+            "{}",
+            b.max_relative_residual
+        );
+        handed.push(a.handed_over_kg);
+    }
+    assert!(handed[0] > 0.0);
+    assert!(
+        (handed[1] - handed[0]).abs() <= 0.05 * handed[0],
+        "handed over: WCSPH {} kg, DFSPH {} kg",
+        handed[0],
+        handed[1]
+    );
+}
