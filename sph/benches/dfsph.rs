@@ -2,11 +2,12 @@
 //! `waterfall_sph::validation::dam_break`, N = 20, 800 particles, no-slip walls), both in one
 //! criterion group so that their ratio is measured in the same run.
 //!
-//! Each iteration advances a fresh collapse over the first 0.05 s of simulated time (T = 0.58)
-//! with adaptive steps; the time per iteration × 20 is the cost per simulated second. The
-//! density errors: WCSPH with the bound η = 0.1 % (`density_error = 1e-3`, sound speed
-//! `max_speed / sqrt(η)`), DFSPH with its default tolerance η_ρ = 0.05 %; the measured average
-//! density errors `⟨max(ρ − ρ0, 0)⟩/ρ0` of both are printed once before the measurement.
+//! Each iteration advances a fresh collapse over the first 0.25 s of simulated time (T = 2.9, the surge before it reaches the far wall)
+//! with adaptive steps; the time per iteration × 4 is the cost per simulated second. The
+//! density errors: DFSPH with its default tolerance η_ρ = 0.05 %; WCSPH (sound speed
+//! `max_speed / sqrt(η)`) at η = 0.1 %, whose measured error is just below DFSPH's (the
+//! equal-error comparison), and at η = 0.5 %. The measured worst average density errors
+//! `⟨max(ρ − ρ0, 0)⟩/ρ0` are printed once before the measurement.
 //!
 //! `cargo bench -p waterfall-sph --bench dfsph -- --measurement-time 10 --sample-size 10`
 
@@ -15,12 +16,24 @@ use waterfall_sph::solver::{PressureSolver, Solver, StepSize, WallModel};
 use waterfall_sph::validation::dam_break::{params, scene_from};
 
 /// Simulated time per iteration, s.
-const T_SIM: f64 = 0.05;
+const T_SIM: f64 = 0.25;
 
-fn wcsph() -> Solver<f64, 2> {
+fn wcsph_at(eta: f64) -> Solver<f64, 2> {
     let mut p = params(20, WallModel::water_no_slip());
-    p.density_error = 1.0e-3;
+    p.density_error = eta;
     scene_from(p).expect("WCSPH dam break")
+}
+
+/// WCSPH at the bound η = 0.5 % (measured worst average density error over the 0.25 s:
+/// 0.149 %, 2.7× DFSPH's 0.055 %).
+fn wcsph_loose() -> Solver<f64, 2> {
+    wcsph_at(5.0e-3)
+}
+
+/// WCSPH at the bound η = 0.1 % (measured 0.041 %, just below DFSPH's 0.055 %: the
+/// equal-error comparison, slightly in WCSPH's favour).
+fn wcsph() -> Solver<f64, 2> {
+    wcsph_at(1.0e-3)
 }
 
 fn dfsph() -> Solver<f64, 2> {
@@ -40,7 +53,11 @@ fn advance(s: &mut Solver<f64, 2>) -> f64 {
 }
 
 fn bench_dam_break(c: &mut Criterion) {
-    for (name, make) in [("wcsph", wcsph as fn() -> Solver<f64, 2>), ("dfsph", dfsph)] {
+    for (name, make) in [
+        ("wcsph eta 0.5 %", wcsph_loose as fn() -> Solver<f64, 2>),
+        ("wcsph eta 0.1 %", wcsph),
+        ("dfsph", dfsph),
+    ] {
         let mut s = make();
         let worst = advance(&mut s);
         let iters = s
@@ -58,8 +75,15 @@ fn bench_dam_break(c: &mut Criterion) {
             100.0 * worst
         );
     }
-    let mut group = c.benchmark_group("dam_break_n20_per_0.05s");
+    let mut group = c.benchmark_group("dam_break_n20_per_0.25s");
     group.sample_size(10);
+    group.bench_function("wcsph_eta_0.5pct", |b| {
+        b.iter_batched(
+            wcsph_loose,
+            |mut s| advance(&mut s),
+            criterion::BatchSize::LargeInput,
+        )
+    });
     group.bench_function("wcsph_eta_0.1pct", |b| {
         b.iter_batched(
             wcsph,

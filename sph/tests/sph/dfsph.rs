@@ -165,3 +165,47 @@ fn dfsph_dam_break_against_data_and_wcsph() {
     assert!(dz < 0.15, "DFSPH and WCSPH fronts differ by {dz} L");
     assert!(dh < 0.05, "DFSPH and WCSPH heights differ by {dh}");
 }
+
+/// The measured average density error of WCSPH on the dam break (N = 20, first 0.05 s) for
+/// several bounds η, beside DFSPH's: which WCSPH setting is at DFSPH's density error (for the
+/// bench's ratio). `cargo test -p waterfall-sph --test sph -- --ignored wcsph_density_error --nocapture`
+#[test]
+#[ignore = "measurement for docs/sph-solver.md (about a minute)"]
+fn wcsph_density_error_against_bound() {
+    for eta in [1.0e-2, 5.0e-3, 3.0e-3, 1.0e-3] {
+        let mut p = dam_break::params(20, WallModel::water_no_slip());
+        p.density_error = eta;
+        let mut s = scene_from(p).unwrap();
+        let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0);
+        while s.time() < 0.05 {
+            s.step(StepSize::Adaptive).unwrap();
+            let e = s.average_density_error();
+            worst = worst.max(e);
+            sum += e;
+            n += 1;
+        }
+        eprintln!(
+            "WCSPH eta {eta}: {} steps, average density error worst {:.4} %, mean {:.4} %",
+            s.steps(),
+            100.0 * worst,
+            100.0 * sum / n as f64
+        );
+    }
+    let mut p = dam_break::params(20, WallModel::water_no_slip());
+    p.pressure_solver = PressureSolver::dfsph();
+    let mut s = scene_from(p).unwrap();
+    let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0);
+    while s.time() < 0.05 {
+        s.step(StepSize::Adaptive).unwrap();
+        let e = s.average_density_error();
+        worst = worst.max(e);
+        sum += e;
+        n += 1;
+    }
+    eprintln!(
+        "DFSPH: {} steps, average density error worst {:.4} %, mean {:.4} %",
+        s.steps(),
+        100.0 * worst,
+        100.0 * sum / n as f64
+    );
+}
