@@ -209,3 +209,81 @@ fn wcsph_density_error_against_bound() {
         100.0 * sum / n as f64
     );
 }
+
+/// The WCSPH path's emitter, sink and air drag with DFSPH: a 2D lip (0.1 m, U = 2 m/s,
+/// Q = 0.2 m²/s) 1 m above a sink (y < 0) in still air, 0.6 s. Every particle is accounted for
+/// (count = emitted − removed, all removals by the sink, none left the domain), the sheet falls
+/// (the sink receives it), and the solver holds its tolerance in every step.
+#[test]
+fn dfsph_stream_with_emitter_sink_and_drag() {
+    use waterfall_sph::solver::{AirDrag, LipEmitter, RemovalCause, Sink};
+    let mut p = SolverParams::<f64, 2>::water(0.01, 10.0);
+    p.pressure_solver = PressureSolver::dfsph();
+    p.air_drag = Some(AirDrag::still_air());
+    let e = LipEmitter::new([0.0, 1.0], [2.0, 0.0], [0.0, 1.0], 0.1, 0.0, 0.2);
+    let mut s = Scene::new(p, [-3.0, -3.0], [3.0, 3.0])
+        .emitter(e)
+        .sink(Sink::cuboid([-3.0, -3.0], [3.0, 0.0]))
+        .build()
+        .expect("scene");
+    let (mut removed, mut by_sink, mut unconverged) = (0usize, 0usize, 0u64);
+    while s.time() < 0.6 {
+        let r = s.step(StepSize::Adaptive).expect("stable step");
+        removed += r.removed.len();
+        by_sink += r
+            .removed
+            .iter()
+            .filter(|e| e.cause == RemovalCause::Sink(0))
+            .count();
+        unconverged += u64::from(!s.dfsph_stats().unwrap().density_converged);
+    }
+    eprintln!(
+        "DFSPH stream: {} steps, {} emitted, {removed} removed ({by_sink} by the sink), {} now, \
+         average density error {:.4} %, {unconverged} unconverged steps",
+        s.steps(),
+        s.emitted_particles(),
+        s.len(),
+        100.0 * s.average_density_error()
+    );
+    assert_eq!(s.len() as u64, s.emitted_particles() - removed as u64);
+    assert_eq!(by_sink, removed);
+    assert!(by_sink > 0, "the sheet never reached the sink");
+    assert_eq!(s.left_domain(), 0);
+    assert_eq!(unconverged, 0);
+}
+
+/// A 3D block of 8³ particles (Δx = 2 cm) at rest in a box open at the top, 0.3 s with DFSPH:
+/// the 3D path (neighbour threshold 20, kernel constants) holds the density error within
+/// 0.1 % and converges in every step.
+#[test]
+fn dfsph_3d_block_at_rest() {
+    use waterfall_sph::nalgebra::Vector3;
+    let (dx, side): (f64, f64) = (0.02, 0.16);
+    let mut p = SolverParams::<f64, 3>::water(dx, (2.0 * 9.81 * side).sqrt());
+    p.pressure_solver = PressureSolver::dfsph();
+    let lo = Vector3::zeros();
+    let hi = Vector3::new(side, side, 1.5 * side);
+    let mut s = Scene::new(p, Vector3::repeat(-0.1), hi + Vector3::repeat(0.1))
+        .fluid_block(lo, Vector3::repeat(side), Vector3::zeros())
+        .box_walls(lo, hi, true)
+        .build()
+        .expect("scene");
+    let (mut worst, mut worst_it, mut unconverged) = (0.0f64, 0u32, 0u32);
+    while s.time() < 0.3 {
+        s.step(StepSize::Adaptive).expect("stable step");
+        let st = s.dfsph_stats().unwrap();
+        worst = worst.max(s.average_density_error());
+        worst_it = worst_it.max(st.density_iterations);
+        unconverged += u32::from(!st.density_converged);
+    }
+    let speed = s.velocities().iter().map(|v| v.norm()).sum::<f64>() / s.len() as f64;
+    eprintln!(
+        "DFSPH 3D block: {} steps, worst average density error {:.4} %, worst iterations {worst_it}, \
+         {unconverged} unconverged, mean speed {speed:.2e} m/s",
+        s.steps(),
+        100.0 * worst
+    );
+    assert!(worst <= 1.0e-3, "density error {worst}");
+    assert_eq!(unconverged, 0);
+    assert_eq!(s.count_outside(&lo, &hi), 0);
+}
