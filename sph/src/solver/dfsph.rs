@@ -54,8 +54,11 @@
 //! 6. the non-pressure acceleration of the new state (used by the next step).
 //!
 //! Each solver is a Jacobi iteration with the exact diagonal and non-negative increments (no
-//! pull at a free surface). The reported pressure is `p_i = M ρ_i (κ_i + κ^v_i)`, Pa, with the
-//! lattice gradient moment M of ∇W_s (0.70 in 2D at h = 2Δx; see [`spiky_gradient_moment`]).
+//! pull at a free surface). The reported pressure is `p_i = M_i ρ_i (κ_i + κ^v_i)`, Pa, with the
+//! local gradient moment `M_i = Σ_j (m/ρ0) f_ij r_ij²/D` (fluid and boundary neighbours): the
+//! pressure term applied to a linear field p gives `M_i ∇p`, so κ stands for `M_i ρ κ` (0.70
+//! in 2D at h = 2Δx on the lattice; with the lattice value instead of the local one the
+//! column's pressure read 3 % high).
 //!
 //! With DFSPH the WCSPH sound speed `c = max_speed / sqrt(density_error)` enters only the
 //! artificial viscosity's scale (`ν ≈ α c h/(2(D + 2))`, m²/s), so that both solvers carry the
@@ -239,6 +242,9 @@ pub(super) struct Geometry<T: SolverFloat, const D: usize> {
     alpha: Vec<T>,
     /// Neighbours (fluid without itself, plus boundary) of each particle.
     count: Vec<u32>,
+    /// The local gradient moment `M_i = Σ_j (m/ρ0) f_ij r_ij² / D` (fluid and boundary,
+    /// dimensionless): the pressure the solver's κ stands for is `M_i ρ_i κ_i`.
+    moment: Vec<T>,
     /// κ_i of the constant-density solver, m²/s².
     kappa: Vec<T>,
     /// κ^v_i of the divergence-free solver, m²/s².
@@ -260,8 +266,6 @@ pub(super) struct DfsphState<T: SolverFloat, const D: usize> {
     dk: Vec<T>,
     /// The constant c of the spiky density kernel, 1/m^(D+3).
     ws: T,
-    /// The lattice gradient moment M of the spiky kernel (dimensionless).
-    moment: T,
     /// The whole κ (warm start and increments) of the last constant-density solve, m²/s².
     total: Vec<T>,
     /// The whole κ^v of the last divergence-free solve, m²/s².
@@ -297,31 +301,6 @@ fn spiky<T: SolverFloat>(h: T, c: T, r: T) -> (T, T) {
     } else {
         (T::zero(), T::zero())
     }
-}
-
-/// The lattice gradient moment of [`spiky`], `M = Σ_j Δx^D f(r_j) (x_j)_0²` (dimensionless;
-/// 1 for a consistent gradient): the pressure term applied to a linear field p gives `M ∇p`,
-/// so the pressure the solver's κ stands for is `M ρ κ`.
-fn spiky_gradient_moment<T: SolverFloat, const D: usize>(h: T, dx: T, c: T) -> T {
-    let n = (to_f64(h) / to_f64(dx)).ceil() as i64;
-    let (hf, dxf) = (to_f64(h), to_f64(dx));
-    let mut sum = 0.0;
-    let range = -n..=n;
-    for a in range.clone() {
-        for b in range.clone() {
-            let zs: Vec<i64> = if D == 3 {
-                range.clone().collect()
-            } else {
-                vec![0]
-            };
-            for z in zs {
-                let r = dxf * ((a * a + b * b + z * z) as f64).sqrt();
-                let x0 = dxf * a as f64;
-                sum += to_f64(spiky(h, c, lit(r)).1) * x0 * x0;
-            }
-        }
-    }
-    lit(sum * dxf.powi(D as i32) + 0.0 * hf)
 }
 
 /// The constant c of [`spiky`] for support `h` and lattice spacing `dx` (m) in dimension D.
@@ -370,6 +349,8 @@ impl<T: SolverFloat, const D: usize> Geometry<T, D> {
         self.bgrad.truncate(nch);
         self.alpha.resize(n, T::zero());
         self.count.resize(n, 0);
+        self.moment.resize(n, T::zero());
+        let inv_d_rho0 = T::one() / (lit::<T>(D as f64) * forces.rest_density);
         let (bx, psi) = (&boundary.x, &boundary.psi);
         self.grad
             .par_iter_mut()
@@ -377,8 +358,9 @@ impl<T: SolverFloat, const D: usize> Geometry<T, D> {
             .zip(self.alpha.par_chunks_mut(CHUNK))
             .zip(self.count.par_chunks_mut(CHUNK))
             .zip(rho.par_chunks_mut(CHUNK))
+            .zip(self.moment.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(ch, ((((g, bg), al), cnt), rc))| {
+            .for_each(|(ch, (((((g, bg), al), cnt), rc), mc))| {
                 let (fl, bl) = (&nb.fluid[ch], &nb.boundary[ch]);
                 g.clear();
                 bg.clear();
@@ -393,6 +375,7 @@ impl<T: SolverFloat, const D: usize> Geometry<T, D> {
                     );
                     let mut c = bl.of(q).len() as u32;
                     let mut density = T::zero();
+                    let mut mom = T::zero();
                     let mut has_self = false;
                     for &j in fl.of(q) {
                         let xij = xi - x[j as usize];
@@ -401,6 +384,7 @@ impl<T: SolverFloat, const D: usize> Geometry<T, D> {
                         has_self |= j as usize == i;
                         let (w, f) = spiky(k.h, ws, r);
                         density += m * w;
+                        mom += m * f * r * r;
                         let gij = xij * (-f);
                         sf += gij;
                         s2 += gij.norm_squared();
@@ -413,11 +397,13 @@ impl<T: SolverFloat, const D: usize> Geometry<T, D> {
                         let xib = xi - bx[b as usize];
                         let (w, f) = spiky(k.h, ws, xib.norm());
                         density += psi[b as usize] * w;
+                        mom += psi[b as usize] * f * xib.norm_squared();
                         let gib = xib * (-psi[b as usize] * f);
                         sb += gib;
                         bg.push(gib);
                     }
                     rc[q] = density;
+                    mc[q] = mom * inv_d_rho0;
                     let rhoi = density;
                     let gi = sf * m + sb;
                     let den = gi.dot(&(gi + sb)) + m * m * s2;
@@ -649,7 +635,6 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             next: Geometry::default(),
             dk: Vec::new(),
             ws,
-            moment: spiky_gradient_moment::<T, D>(self.forces.kernels.h, dx, ws),
             total: Vec::new(),
             total_v: Vec::new(),
             stats: DfsphStats::default(),
@@ -780,12 +765,12 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
             (0, 0.0, true)
         };
         let next = &mut self.next;
-        let moment = st.moment;
+        let moment = &st.next.moment;
         next.p
             .par_iter_mut()
-            .zip(next.rho.par_iter())
+            .zip(next.rho.par_iter().zip(moment.par_iter()))
             .zip(st.total.par_iter().zip(st.total_v.par_iter()))
-            .for_each(|((p, r), (k, kv))| *p = moment * *r * (*k + *kv));
+            .for_each(|((p, (r, mo)), (k, kv))| *p = *mo * *r * (*k + *kv));
         let t2 = Instant::now();
         self.timings.pressure = density_time + (t2 - t1).as_secs_f64();
 

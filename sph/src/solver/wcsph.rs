@@ -579,7 +579,7 @@ impl<T: SolverFloat, const D: usize> Solver<T, D> {
     }
 
     /// Pressures, Pa (N/m in 2D): the Tait pressures with WCSPH; with DFSPH the pressure of
-    /// the last step's two solves, `p_i = M ρ_i (κ_i + κ^v_i)` (see [`PressureSolver::Dfsph`]).
+    /// the last step's two solves, `p_i = M_i ρ_i (κ_i + κ^v_i)` (see [`PressureSolver::Dfsph`]).
     pub fn pressures(&self) -> &[T] {
         &self.fluid.p
     }

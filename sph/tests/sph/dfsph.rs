@@ -95,10 +95,11 @@ fn dfsph_hydrostatic_column() {
         100.0 * worst_density,
         total.total_density_iterations as f64 / s.steps() as f64
     );
-    // Measured (2 cores): profile 3.23 % (the pressure about 3 % above ρ0 g (z_top − z) over the
-    // whole interior; the 1 % target is not met), density error 0.050 %, mean |div u| 0.023 1/s,
-    // mean speed 6.1e-3 m/s, at most 33 iterations (26.9 on average), none unconverged.
-    assert!(profile < 0.05, "pressure profile error {profile}");
+    // Measured (2 cores): profile 0.942 % (the target, 1 %, is the bound: 6 % margin; with the
+    // lattice gradient moment instead of the local one it read 3.23 %), density error 0.050 %,
+    // mean |div u| 0.023 1/s, mean speed 6.1e-3 m/s, at most 33 iterations (26.9 on average),
+    // none unconverged.
+    assert!(profile <= 0.01, "pressure profile error {profile}");
     assert!(worst_density <= 1.0e-3, "density error {worst_density}");
     assert!(mean_div < 0.5, "mean |div u| {mean_div} 1/s");
     assert!(mean_speed < 0.02, "mean speed {mean_speed} m/s");
