@@ -288,3 +288,29 @@ fn dfsph_3d_block_at_rest() {
     assert_eq!(unconverged, 0);
     assert_eq!(s.count_outside(&lo, &hi), 0);
 }
+
+/// DFSPH at N = 20 and 40 against WCSPH at N = 40 (the finer WCSPH run as the reference
+/// curve): the front and height differences at T = 0.5 … 3. Figures in docs/sph-solver.md.
+/// `cargo test -p waterfall-sph --test sph -- --ignored dfsph_dam_break_resolution --nocapture`
+#[test]
+#[ignore = "measurement for docs/sph-solver.md (about a minute)"]
+fn dfsph_dam_break_resolution() {
+    let wall = WallModel::water_no_slip();
+    let mut w = scene_from(dam_break::params(40, wall)).unwrap();
+    let reference = run(&mut w, spacing(40), 3.2).unwrap();
+    for n in [20, 40] {
+        let mut p = dam_break::params(n, wall);
+        p.pressure_solver = PressureSolver::dfsph();
+        let mut d = scene_from(p).unwrap();
+        let sim = run(&mut d, spacing(n), 3.2).unwrap();
+        let (mut dz, mut dh) = (0.0f64, 0.0f64);
+        for t in [0.5, 1.0, 1.5, 2.0, 2.5, 3.0] {
+            let (zd, hd) = interpolate(&sim, t).unwrap();
+            let (zw, hw) = interpolate(&reference, t).unwrap();
+            dz = dz.max((zd - zw).abs());
+            dh = dh.max((hd - hw).abs());
+            eprintln!("N = {n} T = {t}: Z DFSPH {zd:.3} WCSPH(40) {zw:.3}; H {hd:.3} {hw:.3}");
+        }
+        eprintln!("DFSPH N = {n} vs WCSPH N = 40: max |dZ| {dz:.3}, max |dH| {dh:.3}");
+    }
+}
