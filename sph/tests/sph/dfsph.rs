@@ -161,8 +161,9 @@ fn dfsph_dam_break_against_data_and_wcsph() {
     assert!(worst[1] < 0.56, "front off by {} L", worst[1]);
     assert!(worst_h < 0.05, "height off by {worst_h}");
     // Measured max |dZ| 0.103 L, |dH| 0.018. The bound on Z: the WCSPH front's own change
-    // between N = 20 and 28 is 0.07-0.1 L (RMS, tests/sph/dam_break.rs), so a difference of
-    // that order is within the discretisation error; 0.15 L. H: 0.05, twice its quantum Δx/(2L).
+    // from N = 20 to 40 is up to 0.114 L (and DFSPH at N = 20 is within 0.015 L of WCSPH at
+    // N = 40, `dfsph_dam_break_resolution`), so a difference of that order is within the
+    // discretisation error; 0.15 L. H: 0.05, twice its quantum Δx/(2L).
     assert!(dz < 0.15, "DFSPH and WCSPH fronts differ by {dz} L");
     assert!(dh < 0.05, "DFSPH and WCSPH heights differ by {dh}");
 }
