@@ -58,12 +58,17 @@ impl Image {
 
     /// The image as 8-bit sRGB (gamma-encoded, clamped).
     pub fn to_rgb8(&self) -> image::RgbImage {
-        let mut out = image::RgbImage::new(self.width as u32, self.height as u32);
-        for (i, px) in out.pixels_mut().enumerate() {
-            let c = self.rgb[i];
-            *px = image::Rgb([encode(c[0]), encode(c[1]), encode(c[2])]);
-        }
-        out
+        use rayon::prelude::*;
+        let mut raw = vec![0u8; 3 * self.width * self.height];
+        raw.par_chunks_mut(3 * self.width.max(1))
+            .zip(self.rgb.par_chunks(self.width.max(1)))
+            .for_each(|(out, row)| {
+                for (px, c) in out.chunks_exact_mut(3).zip(row) {
+                    px.copy_from_slice(&c.map(encode));
+                }
+            });
+        image::RgbImage::from_raw(self.width as u32, self.height as u32, raw)
+            .expect("buffer of width × height × 3")
     }
 
     /// Writes the image as a PNG.
@@ -80,6 +85,7 @@ impl Image {
         if s == 1 {
             return self;
         }
+        use rayon::prelude::*;
         let (w, h) = (self.width / s, self.height / s);
         let mut rgb = vec![[0.0f32; 3]; w * h];
         let mut alpha = vec![0.0f32; w * h];
@@ -87,23 +93,29 @@ impl Image {
         let mut depth = vec![f64::INFINITY; w * h];
         let mut hit = vec![Hit::Sky; w * h];
         let inv = 1.0 / (s * s) as f32;
-        for y in 0..h {
-            for x in 0..w {
-                let o = y * w + x;
-                for dy in 0..s {
-                    for dx in 0..s {
-                        let i = (y * s + dy) * self.width + x * s + dx;
-                        for c in 0..3 {
-                            rgb[o][c] += self.rgb[i][c] * inv;
+        let src = &self;
+        rgb.par_chunks_mut(w)
+            .zip(alpha.par_chunks_mut(w))
+            .zip(water.par_chunks_mut(w))
+            .zip(depth.par_chunks_mut(w))
+            .zip(hit.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(y, ((((rgb, alpha), water), depth), hit))| {
+                for x in 0..w {
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let i = (y * s + dy) * src.width + x * s + dx;
+                            for c in 0..3 {
+                                rgb[x][c] += src.rgb[i][c] * inv;
+                            }
+                            alpha[x] += src.cloud_alpha[i] * inv;
+                            water[x] += src.water_alpha[i] * inv;
+                            depth[x] = depth[x].min(src.depth[i]);
                         }
-                        alpha[o] += self.cloud_alpha[i] * inv;
-                        water[o] += self.water_alpha[i] * inv;
-                        depth[o] = depth[o].min(self.depth[i]);
                     }
+                    hit[x] = src.hit[(y * s + s / 2) * src.width + x * s + s / 2];
                 }
-                hit[o] = self.hit[(y * s + s / 2) * self.width + x * s + s / 2];
-            }
-        }
+            });
         Image {
             width: w,
             height: h,

@@ -130,16 +130,17 @@ pub fn render_on(
             stats.light_samples = light.light_samples;
             let bg = img.rgb.clone();
             let w = cam.width;
+            let band = w * s;
             let rows = img
                 .rgb
-                .par_chunks_mut(w)
-                .zip(img.cloud_alpha.par_chunks_mut(w))
-                .zip(bg.par_chunks(w))
-                .zip(img.depth.par_chunks(w))
-                .zip(water.alpha.par_chunks(w))
-                .zip(water.colour.par_chunks(w))
-                .zip(water.weight.par_chunks(w))
-                .zip(water.depth.par_chunks(w))
+                .par_chunks_mut(band)
+                .zip(img.cloud_alpha.par_chunks_mut(band))
+                .zip(bg.par_chunks(band))
+                .zip(img.depth.par_chunks(band))
+                .zip(water.alpha.par_chunks(band))
+                .zip(water.colour.par_chunks(band))
+                .zip(water.weight.par_chunks(band))
+                .zip(water.depth.par_chunks(band))
                 .enumerate()
                 .map(|(y, (((((((rgb, ca), bg), depth), wa), wc), ww), wd))| {
                     (
@@ -156,7 +157,7 @@ pub fn render_on(
                         },
                     )
                 });
-            stats.march_samples = volume::rows(&cam, &light, settings, rows);
+            stats.march_samples = volume::rows(&cam, &light, settings, s, rows);
         }
         None => {
             img.rgb

@@ -15,6 +15,9 @@ use super::raster::{Backdrop, render_on};
 use super::reader::Run;
 use super::settings::{CLOUD_GREEN, CLOUD_WHITE, MIST_EXTINCTION, RenderSettings};
 
+/// Width of the GIF film, pixels.
+const GIF_WIDTH: u32 = 480;
+
 /// Which camera a render uses when no `--camera` file is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum View {
@@ -83,6 +86,9 @@ pub struct RenderArgs {
     /// Write PNGs with the best (slowest) compression.
     #[arg(long)]
     pub small: bool,
+    /// Ray-march step of the cloud as a fraction of its cell size, in (0, 2].
+    #[arg(long, default_value_t = RenderSettings::default().step_fraction)]
+    pub step_fraction: f64,
 }
 
 impl RenderArgs {
@@ -106,6 +112,7 @@ impl RenderArgs {
             extinction: MIST_EXTINCTION,
             compare: None,
             small: false,
+            step_fraction: RenderSettings::default().step_fraction,
         }
     }
 }
@@ -215,6 +222,7 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
         cloud_colour: if args.green { CLOUD_GREEN } else { CLOUD_WHITE },
         extinction: args.extinction,
         supersample: args.supersample,
+        step_fraction: args.step_fraction,
         ..RenderSettings::default()
     };
     settings.validate()?;
@@ -256,7 +264,8 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
         }
         _ => None,
     };
-    let reports: Vec<Result<FrameReport, RenderError>> = indices
+    // Each frame's picture for the GIF, shrunk where it was rendered (in parallel).
+    let reports: Vec<Result<(FrameReport, Option<image::RgbImage>), RenderError>> = indices
         .par_iter()
         .map(|&i| {
             let t0 = Instant::now();
@@ -304,18 +313,26 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
                     args.small,
                 )?;
             }
-            Ok(FrameReport {
-                number,
-                time: frame.time,
-                coverage,
-                cloud_mass: mass,
-                streaks: image.stats.streaks,
-                march_samples: image.stats.march_samples,
-                seconds: t0.elapsed().as_secs_f64(),
-            })
+            let thumb = args.movie.then(|| film::shrink(&rgb, GIF_WIDTH));
+            Ok((
+                FrameReport {
+                    number,
+                    time: frame.time,
+                    coverage,
+                    cloud_mass: mass,
+                    streaks: image.stats.streaks,
+                    march_samples: image.stats.march_samples,
+                    seconds: t0.elapsed().as_secs_f64(),
+                },
+                thumb,
+            ))
         })
         .collect();
-    let frames: Vec<FrameReport> = reports.into_iter().collect::<Result<_, _>>()?;
+    let (frames, thumbs): (Vec<FrameReport>, Vec<Option<image::RgbImage>>) = reports
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
     write_table(&out.join("render.csv"), &frames)?;
     let mut films = Vec::new();
     if args.movie && !frames.is_empty() {
@@ -331,7 +348,8 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
         let fps = args.fps.unwrap_or(real_fps);
         let gif = out.join("film.gif");
         let delay = (1000.0 / fps).round().max(20.0) as u32;
-        film::write_gif_from_files(&gif, &files, 480, delay)?;
+        let thumbs: Vec<image::RgbImage> = thumbs.into_iter().flatten().collect();
+        compose::write_gif(&gif, &thumbs, GIF_WIDTH, delay)?;
         films.push(gif);
         if let Some(enc) = film::detect_encoder() {
             films.push(film::write_video(&out.join("film"), &files, fps, &enc)?);

@@ -20,7 +20,10 @@
 //! the sun from every cell centre once per frame and interpolated trilinearly.
 //!
 //! Only the box around the cells holding cloud (grown by one cell, beyond which the trilinear
-//! sample is zero) is marched, so clear air costs nothing.
+//! sample is zero) is marched, and inside it the samples that fall in [`BLOCK`]³-cell blocks
+//! with no cloud within a cell of them are stepped over unread ([`Field`]; empty-space
+//! skipping): they are exactly zero, so the march is the full march bit for bit and clear air
+//! costs almost nothing. The light march towards the sun skips the same way.
 
 use rayon::prelude::*;
 
@@ -34,8 +37,9 @@ use super::vec3::{V3, add, dot, norm, normalize, scale, sub};
 #[derive(Debug, Clone)]
 pub struct CloudLight<'a> {
     grid: &'a DensityGrid,
-    /// Transmittance towards the sun at each cell centre (same layout as the grid).
-    sun_t: DensityGrid,
+    /// The density with the transmittance towards the sun at each cell centre, padded, with
+    /// its occupancy blocks.
+    field: Field,
     k: f64,
     sun: V3,
     /// Box holding every non-zero sample, m.
@@ -54,16 +58,23 @@ pub fn phase_hg(g: f64, cos_theta: f64) -> f64 {
 /// Transmittance `exp(−k ∫ρ ds)` from `p` to where the ray towards `sun` leaves the grid, by
 /// the midpoint march with steps of at most `ds_max` (m). Returns it and the samples taken.
 pub fn sun_transmittance(grid: &DensityGrid, k: f64, sun: V3, p: V3, ds_max: f64) -> (f64, u64) {
-    let Some((_, t1, _)) = ray_box(p, sun, grid.origin, grid.upper()) else {
+    field_sun_transmittance(&Field::new(grid), k, sun, p, ds_max)
+}
+
+/// [`sun_transmittance`] through a [`Field`] (its density; empty blocks skipped). Returns the
+/// transmittance and the samples read.
+fn field_sun_transmittance(field: &Field, k: f64, sun: V3, p: V3, ds_max: f64) -> (f64, u64) {
+    let Some((_, t1, _)) = ray_box(p, sun, field.origin, field.upper()) else {
         return (1.0, 0);
     };
     let n = (t1 / ds_max).ceil().max(1.0) as usize;
     let ds = t1 / n as f64;
     let mut tau = 0.0;
-    for s in 0..n {
-        tau += grid.sample(add(p, scale(sun, (s as f64 + 0.5) * ds))) * ds;
-    }
-    ((-(k * tau)).exp(), n as u64)
+    let read = walk(field, p, sun, 0.0, ds, n, |q, _| {
+        tau += field.sample(q).0 * ds;
+        true
+    });
+    ((-(k * tau)).exp(), read)
 }
 
 impl<'a> CloudLight<'a> {
@@ -73,6 +84,7 @@ impl<'a> CloudLight<'a> {
         let [nx, ny, nz] = grid.dims;
         let h = grid.cell_size;
         let ds = settings.step_fraction * h;
+        let mut field = Field::new(grid);
         let mut values = vec![1.0f32; nx * ny * nz];
         let light_samples: u64 = values
             .par_chunks_mut(nx * ny)
@@ -91,7 +103,7 @@ impl<'a> CloudLight<'a> {
                         if grid.sample(c) == 0.0 && !near_cloud(grid, i, j, kz) {
                             continue;
                         }
-                        let (t, m) = sun_transmittance(grid, k, sun, c, ds);
+                        let (t, m) = field_sun_transmittance(&field, k, sun, c, ds);
                         slab[i + nx * j] = t as f32;
                         n += m;
                     }
@@ -99,6 +111,7 @@ impl<'a> CloudLight<'a> {
                 n
             })
             .sum();
+        field.set_sun(&values);
         // The box of the non-zero cells, grown by one cell.
         let (mut lo, mut hi) = ([usize::MAX; 3], [0usize; 3]);
         for kz in 0..nz {
@@ -124,10 +137,7 @@ impl<'a> CloudLight<'a> {
         };
         CloudLight {
             grid,
-            sun_t: DensityGrid {
-                values,
-                ..grid.clone()
-            },
+            field,
             k,
             sun,
             lo: blo,
@@ -163,8 +173,8 @@ impl<'a> CloudLight<'a> {
         let n = ((t1 - t0) / ds_max).ceil().max(1.0) as usize;
         let phase = phase_hg(settings.phase_g, dot(self.sun, d)) as f32;
         let a = settings.cloud_ambient;
-        let (rad, t) = march_steps(
-            self.grid,
+        march_steps(
+            &self.field,
             self.k,
             eye,
             d,
@@ -172,9 +182,8 @@ impl<'a> CloudLight<'a> {
             t1,
             n,
             settings.cloud_colour,
-            |p| a + (1.0 - a) * phase * self.sun_t.sample(p).clamp(0.0, 1.0) as f32,
-        );
-        (rad, t, n as u64)
+            |_, sun_t| a + (1.0 - a) * phase * sun_t.clamp(0.0, 1.0) as f32,
+        )
     }
 }
 
@@ -203,10 +212,11 @@ fn near_cloud(grid: &DensityGrid, i: usize, j: usize, k: usize) -> bool {
 }
 
 /// The march of [`CloudLight::march`] over `t ∈ [t0, t1]` in `n` equal steps with the light
-/// `light(p)` (the bracket `a + (1 − a) P T_sun` of the module docs): radiance and
-/// transmittance.
+/// `light(p, T_sun)` (the bracket `a + (1 − a) P T_sun` of the module docs, `T_sun` the field's
+/// interpolated sun transmittance at `p`): radiance, transmittance and the samples read.
+#[allow(clippy::too_many_arguments)]
 fn march_steps(
-    grid: &DensityGrid,
+    field: &Field,
     k: f64,
     eye: V3,
     d: V3,
@@ -214,29 +224,223 @@ fn march_steps(
     t1: f64,
     n: usize,
     colour: [f32; 3],
-    light: impl Fn(V3) -> f32,
-) -> ([f32; 3], f64) {
+    light: impl Fn(V3, f64) -> f32,
+) -> ([f32; 3], f64, u64) {
     let ds = (t1 - t0) / n as f64;
     let mut trans = 1.0f64;
     let mut acc = [0.0f64; 3];
-    for s in 0..n {
-        let p = add(eye, scale(d, t0 + (s as f64 + 0.5) * ds));
-        let rho = grid.sample(p);
+    let read = walk(field, eye, d, t0, ds, n, |p, _| {
+        let (rho, sun_t) = field.sample(p);
         if rho <= 0.0 {
-            continue;
+            return true;
         }
         let step_t = (-(k * rho * ds)).exp();
-        let wgt = trans * (1.0 - step_t) * light(p) as f64;
+        let wgt = trans * (1.0 - step_t) * light(p, sun_t) as f64;
         for c in 0..3 {
             acc[c] += wgt * colour[c] as f64;
         }
         trans *= step_t;
         if trans < 1e-6 {
             trans = 0.0;
-            break;
+            return false;
+        }
+        true
+    });
+    (acc.map(|v| v as f32), trans, read)
+}
+
+/// Cells per edge of an occupancy block.
+pub const BLOCK: usize = 4;
+
+/// The grid as the march reads it: density and sun transmittance interleaved per cell, padded
+/// by one zero cell on every side (so a trilinear sample needs no per-corner bounds test), and
+/// a coarse occupancy grid of [`BLOCK`]³-cell blocks, a block marked when any cell within one
+/// cell of it holds cloud. A sample anywhere in an unmarked block interpolates eight zero
+/// cells and is exactly zero, so the march steps over the block's samples without reading
+/// them (empty-space skipping): the result is bit-for-bit the full march's.
+#[derive(Debug, Clone)]
+pub struct Field {
+    origin: V3,
+    h: f64,
+    dims: [usize; 3],
+    /// `[ρ, T_sun]` per padded cell, x fastest; the padded grid is `dims + 2`.
+    cells: Vec<[f32; 2]>,
+    blocks: [usize; 3],
+    occupied: Vec<bool>,
+}
+
+impl Field {
+    /// The field of `grid` with the sun transmittance 1 everywhere.
+    pub fn new(grid: &DensityGrid) -> Field {
+        let [nx, ny, nz] = grid.dims;
+        let (px, py) = (nx + 2, ny + 2);
+        let mut cells = vec![[0.0f32; 2]; px * py * (nz + 2)];
+        for k in 0..nz {
+            for j in 0..ny {
+                let src = nx * (j + ny * k);
+                let dst = 1 + px * (j + 1 + py * (k + 1));
+                for i in 0..nx {
+                    cells[dst + i] = [grid.values[src + i], 1.0];
+                }
+            }
+        }
+        let blocks = grid.dims.map(|n| n.div_ceil(BLOCK));
+        let mut occupied = vec![false; blocks[0] * blocks[1] * blocks[2]];
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    if grid.values[i + nx * (j + ny * k)] > 0.0 {
+                        // Every block whose samples can reach this cell: cells one either side.
+                        let range = |c: usize, nb: usize| {
+                            (c.saturating_sub(1) / BLOCK)..=((c + 1) / BLOCK).min(nb - 1)
+                        };
+                        for bk in range(k, blocks[2]) {
+                            for bj in range(j, blocks[1]) {
+                                for bi in range(i, blocks[0]) {
+                                    occupied[bi + blocks[0] * (bj + blocks[1] * bk)] = true;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Field {
+            origin: grid.origin,
+            h: grid.cell_size,
+            dims: grid.dims,
+            cells,
+            blocks,
+            occupied,
         }
     }
-    (acc.map(|v| v as f32), trans)
+
+    /// Trilinear density and sun transmittance at `p` (m), zero outside the grid: the same
+    /// arithmetic as [`DensityGrid::sample`].
+    #[inline]
+    pub fn sample(&self, p: V3) -> (f64, f64) {
+        let mut idx = [0usize; 3];
+        let mut frac = [0.0f64; 3];
+        for a in 0..3 {
+            let u = (p[a] - self.origin[a]) / self.h - 0.5;
+            // Cells ⌊u⌋ and ⌊u⌋ + 1 along this axis; both outside the grid unless
+            // −1 ≤ u < n. (The truncation is the floor here, without a libm call.)
+            if !(u >= -1.0 && u < self.dims[a] as f64) {
+                return (0.0, 0.0);
+            }
+            let i = (u + 1.0) as usize;
+            idx[a] = i;
+            frac[a] = u - (i as f64 - 1.0);
+        }
+        let (px, py) = (self.dims[0] + 2, self.dims[1] + 2);
+        let base = idx[0] + px * (idx[1] + py * idx[2]);
+        let c = &self.cells;
+        let [fx, fy, fz] = frac;
+        let (gx, gy, gz) = (1.0 - fx, 1.0 - fy, 1.0 - fz);
+        let mut out = [0.0f64; 2];
+        for (q, o) in out.iter_mut().enumerate() {
+            let g = |off: usize| c[base + off][q] as f64;
+            let c00 = g(0) * gx + g(1) * fx;
+            let c10 = g(px) * gx + g(px + 1) * fx;
+            let c01 = g(px * py) * gx + g(px * py + 1) * fx;
+            let c11 = g(px * py + px) * gx + g(px * py + px + 1) * fx;
+            let c0 = c00 * gy + c10 * fy;
+            let c1 = c01 * gy + c11 * fy;
+            *o = c0 * gz + c1 * fz;
+        }
+        (out[0], out[1])
+    }
+
+    /// The block holding `p` (m): whether it may hold cloud, and the distance along the unit
+    /// direction `d` to where the ray leaves it, m. `None` when `p` is outside the grid.
+    #[inline]
+    fn block(&self, p: V3, d: V3) -> Option<(bool, f64)> {
+        let edge = BLOCK as f64 * self.h;
+        let mut b = [0usize; 3];
+        let mut exit = f64::INFINITY;
+        for a in 0..3 {
+            let v = (p[a] - self.origin[a]) / edge;
+            if !(v >= 0.0 && v < self.blocks[a] as f64) {
+                return None;
+            }
+            b[a] = v as usize;
+            let lo = self.origin[a] + b[a] as f64 * edge;
+            let t = if d[a] > 0.0 {
+                (lo + edge - p[a]) / d[a]
+            } else if d[a] < 0.0 {
+                (lo - p[a]) / d[a]
+            } else {
+                f64::INFINITY
+            };
+            exit = exit.min(t);
+        }
+        let occupied = self.occupied[b[0] + self.blocks[0] * (b[1] + self.blocks[1] * b[2])];
+        Some((occupied, exit.max(0.0)))
+    }
+
+    /// Sets the sun transmittance of every cell from `values` (the grid's layout).
+    fn set_sun(&mut self, values: &[f32]) {
+        let [nx, ny, nz] = self.dims;
+        let (px, py) = (nx + 2, ny + 2);
+        for k in 0..nz {
+            for j in 0..ny {
+                let src = nx * (j + ny * k);
+                let dst = 1 + px * (j + 1 + py * (k + 1));
+                for i in 0..nx {
+                    self.cells[dst + i][1] = values[src + i];
+                }
+            }
+        }
+    }
+
+    /// Upper corner of the grid, m.
+    fn upper(&self) -> V3 {
+        [0, 1, 2].map(|a| self.origin[a] + self.dims[a] as f64 * self.h)
+    }
+}
+
+/// The samples `t0 + (s + ½) Δs`, `s = 0..n`, of a march along `eye + t d`, calling `visit(p, t)` for each one that may hold cloud and stepping over the others: those in unoccupied
+/// blocks of `field`. `visit` returns false to stop. Returns the samples visited.
+#[inline]
+fn walk(
+    field: &Field,
+    eye: V3,
+    d: V3,
+    t0: f64,
+    ds: f64,
+    n: usize,
+    mut visit: impl FnMut(V3, f64) -> bool,
+) -> u64 {
+    let mut s = 0usize;
+    let mut visited = 0u64;
+    // Samples before `t_known` lie in a block already found to hold cloud.
+    let mut t_known = f64::NEG_INFINITY;
+    while s < n {
+        let t = t0 + (s as f64 + 0.5) * ds;
+        let p = add(eye, scale(d, t));
+        if t >= t_known {
+            match field.block(p, d) {
+                Some((false, run)) => {
+                    // Every sample before the block's exit is zero: go to the first after it.
+                    let next = ((t + run - t0) / ds - 0.5).ceil();
+                    s = if next > s as f64 {
+                        (next as usize).min(n)
+                    } else {
+                        s + 1
+                    };
+                    continue;
+                }
+                Some((true, run)) => t_known = t + run,
+                None => {}
+            }
+        }
+        visited += 1;
+        if !visit(p, t) {
+            break;
+        }
+        s += 1;
+    }
+    visited
 }
 
 /// Single-scattering radiance (one colour channel, c = 1) and transmittance along the
@@ -258,8 +462,9 @@ pub fn scatter_march(
     let ds = len / n as f64;
     let sun = normalize(sun);
     let phase = phase_hg(g, dot(sun, d)) as f32;
-    let (rad, t) = march_steps(grid, k, a, d, 0.0, len, n, [1.0; 3], |p| {
-        let (ts, _) = sun_transmittance(grid, k, sun, p, ds);
+    let field = Field::new(grid);
+    let (rad, t, _) = march_steps(&field, k, a, d, 0.0, len, n, [1.0; 3], |p, _| {
+        let (ts, _) = field_sun_transmittance(&field, k, sun, p, ds);
         ambient + (1.0 - ambient) * phase * ts as f32
     });
     (rad[0] as f64, t)
@@ -270,55 +475,205 @@ pub fn scatter_march(
 pub fn march_transmittance(grid: &DensityGrid, k: f64, a: V3, b: V3, n: usize) -> f64 {
     let len = norm(sub(b, a));
     let d = normalize(sub(b, a));
-    march_steps(grid, k, a, d, 0.0, len, n, [0.0; 3], |_| 0.0).1
+    march_steps(&Field::new(grid), k, a, d, 0.0, len, n, [0.0; 3], |_, _| {
+        0.0
+    })
+    .1
+}
+
+/// One step of a recorded march ([`CloudLight::record`]) that held cloud.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// Start and end of the step along the ray, m.
+    pub t: [f64; 2],
+    /// Extinction σ = kρ of the step, 1/m.
+    pub sigma: f64,
+    /// The step's scattered light per unit opacity (colour times the light bracket).
+    pub light: [f64; 3],
+    /// Radiance and transmittance accumulated before the step.
+    pub before: ([f64; 3], f64),
+}
+
+/// A march along one ray recorded step by step, so that the radiance and transmittance from
+/// the eye to any distance along it can be read off ([`Record::at`]).
+#[derive(Debug, Clone, Default)]
+pub struct Record {
+    /// The steps that held cloud, in order.
+    pub steps: Vec<Step>,
+    /// Radiance and transmittance after the last step.
+    pub end: ([f64; 3], f64),
+}
+
+impl Record {
+    /// Radiance (linear RGB) and transmittance from the eye to distance `t` (m) along the
+    /// ray: the recorded steps before `t`, and the step holding `t` integrated exactly up to
+    /// `t` with its (constant) density and light.
+    pub fn at(&self, t: f64) -> ([f64; 3], f64) {
+        let j = self.steps.partition_point(|s| s.t[0] < t);
+        if j == 0 {
+            return ([0.0; 3], 1.0);
+        }
+        let s = &self.steps[j - 1];
+        let x = t.min(s.t[1]) - s.t[0];
+        let (i0, t0) = s.before;
+        if t0 == 0.0 {
+            return (i0, 0.0);
+        }
+        let st = (-(s.sigma * x)).exp();
+        let w = t0 * (1.0 - st);
+        (
+            [0, 1, 2].map(|c| i0[c] + w * s.light[c]),
+            if t >= s.t[1] && j == self.steps.len() {
+                self.end.1
+            } else {
+                t0 * st
+            },
+        )
+    }
+}
+
+impl CloudLight<'_> {
+    /// Marches the view ray `eye + t d` (d unit) from where it enters the cloud's box to
+    /// distance `t_end` (m), recording each step that holds cloud, into `rec` (cleared
+    /// first); returns the samples read. The steps are those of [`CloudLight::march`] over the
+    /// same interval.
+    pub fn record(
+        &self,
+        eye: V3,
+        d: V3,
+        t_end: f64,
+        settings: &RenderSettings,
+        rec: &mut Record,
+    ) -> u64 {
+        rec.steps.clear();
+        rec.end = ([0.0; 3], 1.0);
+        let Some((t0, t1, _)) = ray_box(eye, d, self.lo, self.hi) else {
+            return 0;
+        };
+        let t1 = t1.min(t_end);
+        if t1 <= t0 {
+            return 0;
+        }
+        let ds_max = settings.step_fraction * self.grid.cell_size;
+        let n = ((t1 - t0) / ds_max).ceil().max(1.0) as usize;
+        let ds = (t1 - t0) / n as f64;
+        let phase = phase_hg(settings.phase_g, dot(self.sun, d)) as f32;
+        let a = settings.cloud_ambient;
+        let colour = settings.cloud_colour;
+        let (k, field) = (self.k, &self.field);
+        let mut trans = 1.0f64;
+        let mut acc = [0.0f64; 3];
+        let steps = &mut rec.steps;
+        let read = walk(field, eye, d, t0, ds, n, |p, tm| {
+            let (rho, sun_t) = field.sample(p);
+            if rho <= 0.0 {
+                return true;
+            }
+            let step_t = (-(k * rho * ds)).exp();
+            let l = (a + (1.0 - a) * phase * sun_t.clamp(0.0, 1.0) as f32) as f64;
+            let light = colour.map(|c| l * c as f64);
+            steps.push(Step {
+                t: [tm - 0.5 * ds, tm + 0.5 * ds],
+                sigma: k * rho,
+                light,
+                before: (acc, trans),
+            });
+            let wgt = trans * (1.0 - step_t);
+            for c in 0..3 {
+                acc[c] += wgt * light[c];
+            }
+            trans *= step_t;
+            if trans < 1e-6 {
+                trans = 0.0;
+                return false;
+            }
+            true
+        });
+        rec.end = (acc, trans);
+        read
+    }
 }
 
 /// Draws the cloud over the composited water and background of every pixel row in
 /// parallel; see [`super::raster::render`] for the compositing.
+///
+/// The rows come in bands of `s` (the supersampling factor): the view ray through the centre
+/// of each `s × s` block (one output pixel) is marched once, recorded, and every sample of
+/// the block reads its front (eye to water) and back (water to background) parts off that
+/// record at its own depths. The cloud varies over a cell (metres), a block over a fraction
+/// of a pixel, so this costs one march per output pixel instead of `s²` and changes the
+/// picture by the cloud's change across a pixel (measured in `docs/rendering.md`).
 pub(crate) fn rows<'b>(
     cam: &CameraFrame,
     light: &CloudLight<'_>,
     settings: &RenderSettings,
-    rows: impl IndexedParallelIterator<Item = (usize, RowBuffers<'b>)>,
+    s: usize,
+    bands: impl IndexedParallelIterator<Item = (usize, RowBuffers<'b>)>,
 ) -> u64 {
-    rows.map(|(y, r)| {
-        let mut n = 0u64;
-        for x in 0..cam.width {
-            let d = cam.ray(x as f64 + 0.5, y as f64 + 0.5);
-            let t_bg = if r.depth[x].is_finite() {
-                cam.distance_at_depth(d, r.depth[x])
-            } else {
-                f64::INFINITY
-            };
-            let wa = r.water_alpha[x];
-            let t_w = if wa > 0.0 && r.water_weight[x] > 0.0 {
-                cam.distance_at_depth(d, r.water_depth[x]).min(t_bg)
-            } else {
-                t_bg
-            };
-            let (front, tf, n1) = light.march(cam.eye, d, 0.0, t_w, settings);
-            let (back, tb, n2) = if wa > 0.0 {
-                light.march(cam.eye, d, t_w, t_bg, settings)
-            } else {
-                ([0.0; 3], 1.0, 0)
-            };
-            n += n1 + n2;
-            let wa32 = wa;
-            for c in 0..3 {
-                let bg = r.bg[x][c];
-                let water = r.water_colour[x][c];
-                let behind = back[c] + tb as f32 * bg;
-                r.rgb[x][c] = front[c] + tf as f32 * (wa32 * water + (1.0 - wa32) * behind);
+    let w = cam.width;
+    bands
+        .map(|(by, r)| {
+            let mut n = 0u64;
+            let mut rec = Record::default();
+            let rows = r.rgb.len() / w;
+            for bx in 0..w.div_ceil(s) {
+                let (x0, x1) = (bx * s, ((bx + 1) * s).min(w));
+                let cx = 0.5 * (x0 + x1) as f64;
+                let cy = (by * s) as f64 + 0.5 * rows as f64;
+                let d = cam.ray(cx, cy);
+                let fwd = dot(d, cam.forward);
+                // The farthest background any sample of the block shows.
+                let mut far = 0.0f64;
+                for y in 0..rows {
+                    for x in x0..x1 {
+                        let z = r.depth[y * w + x];
+                        far = far.max(if z.is_finite() {
+                            z / fwd
+                        } else {
+                            f64::INFINITY
+                        });
+                    }
+                }
+                n += light.record(cam.eye, d, far, settings, &mut rec);
+                for y in 0..rows {
+                    for x in x0..x1 {
+                        let i = y * w + x;
+                        let t_bg = if r.depth[i].is_finite() {
+                            r.depth[i] / fwd
+                        } else {
+                            f64::INFINITY
+                        };
+                        let wa = r.water_alpha[i];
+                        let t_w = if wa > 0.0 && r.water_weight[i] > 0.0 {
+                            (r.water_depth[i] / fwd).min(t_bg)
+                        } else {
+                            t_bg
+                        };
+                        let (front, tf) = rec.at(t_w);
+                        let (back, tb) = if wa > 0.0 && tf > 0.0 {
+                            let (all, ta) = rec.at(t_bg);
+                            ([0, 1, 2].map(|c| (all[c] - front[c]) / tf), ta / tf)
+                        } else {
+                            ([0.0; 3], 1.0)
+                        };
+                        for c in 0..3 {
+                            let bg = r.bg[i][c];
+                            let water = r.water_colour[i][c];
+                            let behind = back[c] as f32 + tb as f32 * bg;
+                            r.rgb[i][c] =
+                                front[c] as f32 + tf as f32 * (wa * water + (1.0 - wa) * behind);
+                        }
+                        // The cloud's share of what the pixel shows: 1 − (what gets through).
+                        r.cloud_alpha[i] = (1.0 - tf * (wa as f64 + (1.0 - wa as f64) * tb)) as f32;
+                    }
+                }
             }
-            // The cloud's share of what the pixel shows: 1 − (what gets through the cloud).
-            r.cloud_alpha[x] = (1.0 - tf * (wa as f64 + (1.0 - wa as f64) * tb)) as f32;
-        }
-        n
-    })
-    .sum()
+            n
+        })
+        .sum()
 }
 
-/// The per-row buffers [`rows`] reads and writes.
+/// The buffers of a band of rows [`rows`] reads and writes.
 pub(crate) struct RowBuffers<'b> {
     /// Output colour (written).
     pub rgb: &'b mut [[f32; 3]],
