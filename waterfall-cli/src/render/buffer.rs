@@ -80,7 +80,7 @@ impl Image {
     }
 
     /// Averages `s × s` blocks (supersampling resolve). `hit` takes the block's centre sample
-    /// and `depth` the block's minimum.
+    /// and `depth` the block's minimum (both left empty when they are empty here).
     pub(crate) fn downsample(self, s: usize) -> Image {
         if s == 1 {
             return self;
@@ -90,17 +90,13 @@ impl Image {
         let mut rgb = vec![[0.0f32; 3]; w * h];
         let mut alpha = vec![0.0f32; w * h];
         let mut water = vec![0.0f32; w * h];
-        let mut depth = vec![f64::INFINITY; w * h];
-        let mut hit = vec![Hit::Sky; w * h];
         let inv = 1.0 / (s * s) as f32;
         let src = &self;
         rgb.par_chunks_mut(w)
             .zip(alpha.par_chunks_mut(w))
             .zip(water.par_chunks_mut(w))
-            .zip(depth.par_chunks_mut(w))
-            .zip(hit.par_chunks_mut(w))
             .enumerate()
-            .for_each(|(y, ((((rgb, alpha), water), depth), hit))| {
+            .for_each(|(y, ((rgb, alpha), water))| {
                 for x in 0..w {
                     for dy in 0..s {
                         for dx in 0..s {
@@ -110,12 +106,27 @@ impl Image {
                             }
                             alpha[x] += src.cloud_alpha[i] * inv;
                             water[x] += src.water_alpha[i] * inv;
-                            depth[x] = depth[x].min(src.depth[i]);
                         }
                     }
-                    hit[x] = src.hit[(y * s + s / 2) * src.width + x * s + s / 2];
                 }
             });
+        let (mut depth, mut hit) = (Vec::new(), Vec::new());
+        if !self.depth.is_empty() {
+            depth = vec![f64::INFINITY; w * h];
+            hit = vec![Hit::Sky; w * h];
+            for y in 0..h {
+                for x in 0..w {
+                    let o = y * w + x;
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let i = (y * s + dy) * self.width + x * s + dx;
+                            depth[o] = depth[o].min(self.depth[i]);
+                        }
+                    }
+                    hit[o] = self.hit[(y * s + s / 2) * self.width + x * s + s / 2];
+                }
+            }
+        }
         Image {
             width: w,
             height: h,

@@ -31,6 +31,9 @@ pub struct Backdrop {
     cam: CameraFrame,
     env: Environment,
     img: Image,
+    /// The depth and hit of the output (downsampled) image, the same every frame.
+    small_depth: Vec<f64>,
+    small_hit: Vec<super::buffer::Hit>,
     supersample: u32,
     haze_distance: f64,
 }
@@ -53,10 +56,13 @@ impl Backdrop {
             ..env.clone()
         };
         let img = background(&cam, &env, settings);
+        let small = img.clone().downsample(settings.supersample as usize);
         Ok(Backdrop {
             cam,
             env,
             img,
+            small_depth: small.depth,
+            small_hit: small.hit,
             supersample: settings.supersample,
             haze_distance: settings.haze_distance,
         })
@@ -99,13 +105,22 @@ pub fn render_on(
     let s = settings.supersample as usize;
     let cam = backdrop.cam;
     let env = &backdrop.env;
-    let mut img = backdrop.img.clone();
-    let mut stats = img.stats;
+    // Only the colour changes from frame to frame: the depth and hit are the backdrop's.
+    let full = &backdrop.img;
+    let mut img = Image {
+        rgb: full.rgb.clone(),
+        cloud_alpha: vec![0.0; full.rgb.len()],
+        water_alpha: Vec::new(),
+        depth: Vec::new(),
+        hit: Vec::new(),
+        ..*full
+    };
+    let mut stats = full.stats;
     let mut water = streaks::draw(
         &cam,
         env,
         &frame.particles,
-        &img.depth,
+        &full.depth,
         settings,
         &mut stats,
     );
@@ -128,15 +143,16 @@ pub fn render_on(
     match light.filter(|l| !l.is_empty()) {
         Some(light) => {
             stats.light_samples = light.light_samples;
-            let bg = img.rgb.clone();
+            let bg = &backdrop.img.rgb;
             let w = cam.width;
-            let band = w * s;
+            let edge = light.block_edge(&cam, s);
+            let band = w * edge;
             let rows = img
                 .rgb
                 .par_chunks_mut(band)
                 .zip(img.cloud_alpha.par_chunks_mut(band))
                 .zip(bg.par_chunks(band))
-                .zip(img.depth.par_chunks(band))
+                .zip(full.depth.par_chunks(band))
                 .zip(water.alpha.par_chunks(band))
                 .zip(water.colour.par_chunks(band))
                 .zip(water.weight.par_chunks(band))
@@ -157,7 +173,7 @@ pub fn render_on(
                         },
                     )
                 });
-            stats.march_samples = volume::rows(&cam, &light, settings, s, rows);
+            stats.march_samples = volume::rows(&cam, &light, settings, edge, rows);
         }
         None => {
             img.rgb
@@ -173,5 +189,8 @@ pub fn render_on(
     }
     img.water_alpha = water.alpha;
     img.stats = stats;
-    Ok(img.downsample(s))
+    let mut out = img.downsample(s);
+    out.depth = backdrop.small_depth.clone();
+    out.hit = backdrop.small_hit.clone();
+    Ok(out)
 }

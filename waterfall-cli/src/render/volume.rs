@@ -70,8 +70,8 @@ fn field_sun_transmittance(field: &Field, k: f64, sun: V3, p: V3, ds_max: f64) -
     let n = (t1 / ds_max).ceil().max(1.0) as usize;
     let ds = t1 / n as f64;
     let mut tau = 0.0;
-    let read = walk(field, p, sun, 0.0, ds, n, |q, _| {
-        tau += field.sample(q).0 * ds;
+    let read = walk(field, p, sun, 0.0, ds, n, |u, _| {
+        tau += field.sample_u(u).0 * ds;
         true
     });
     ((-(k * tau)).exp(), read)
@@ -229,11 +229,12 @@ fn march_steps(
     let ds = (t1 - t0) / n as f64;
     let mut trans = 1.0f64;
     let mut acc = [0.0f64; 3];
-    let read = walk(field, eye, d, t0, ds, n, |p, _| {
-        let (rho, sun_t) = field.sample(p);
+    let read = walk(field, eye, d, t0, ds, n, |u, t| {
+        let (rho, sun_t) = field.sample_u(u);
         if rho <= 0.0 {
             return true;
         }
+        let p = add(eye, scale(d, t));
         let step_t = (-(k * rho * ds)).exp();
         let wgt = trans * (1.0 - step_t) * light(p, sun_t) as f64;
         for c in 0..3 {
@@ -262,6 +263,7 @@ pub const BLOCK: usize = 4;
 pub struct Field {
     origin: V3,
     h: f64,
+    inv_h: f64,
     dims: [usize; 3],
     /// `[ρ, T_sun]` per padded cell, x fastest; the padded grid is `dims + 2`.
     cells: Vec<[f32; 2]>,
@@ -308,6 +310,7 @@ impl Field {
         Field {
             origin: grid.origin,
             h: grid.cell_size,
+            inv_h: 1.0 / grid.cell_size,
             dims: grid.dims,
             cells,
             blocks,
@@ -315,14 +318,26 @@ impl Field {
         }
     }
 
-    /// Trilinear density and sun transmittance at `p` (m), zero outside the grid: the same
-    /// arithmetic as [`DensityGrid::sample`].
+    /// Trilinear density and sun transmittance at `p` (m), zero outside the grid: the
+    /// interpolation of [`DensityGrid::sample`].
     #[inline]
     pub fn sample(&self, p: V3) -> (f64, f64) {
+        self.sample_u(self.to_u(p))
+    }
+
+    /// The grid coordinate `u = (p − origin)/h − ½` of `p` (m): cell `i`'s centre at `u = i`.
+    #[inline]
+    fn to_u(&self, p: V3) -> V3 {
+        [0, 1, 2].map(|a| (p[a] - self.origin[a]) * self.inv_h - 0.5)
+    }
+
+    /// [`Field::sample`] at grid coordinate `u` (see [`Field::to_u`]).
+    #[inline]
+    fn sample_u(&self, uu: V3) -> (f64, f64) {
         let mut idx = [0usize; 3];
         let mut frac = [0.0f64; 3];
         for a in 0..3 {
-            let u = (p[a] - self.origin[a]) / self.h - 0.5;
+            let u = uu[a];
             // Cells ⌊u⌋ and ⌊u⌋ + 1 along this axis; both outside the grid unless
             // −1 ≤ u < n. (The truncation is the floor here, without a libm call.)
             if !(u >= -1.0 && u < self.dims[a] as f64) {
@@ -351,24 +366,25 @@ impl Field {
         (out[0], out[1])
     }
 
-    /// The block holding `p` (m): whether it may hold cloud, and the distance along the unit
-    /// direction `d` to where the ray leaves it, m. `None` when `p` is outside the grid.
+    /// The block holding grid coordinate `u`: whether it may hold cloud, and the distance
+    /// (in the ray parameter, m) to where the ray of direction `du` (grid units per metre)
+    /// leaves it. `None` when `u` is outside the grid.
     #[inline]
-    fn block(&self, p: V3, d: V3) -> Option<(bool, f64)> {
-        let edge = BLOCK as f64 * self.h;
+    fn block(&self, u: V3, du: V3) -> Option<(bool, f64)> {
+        let edge = BLOCK as f64;
         let mut b = [0usize; 3];
         let mut exit = f64::INFINITY;
         for a in 0..3 {
-            let v = (p[a] - self.origin[a]) / edge;
+            let v = (u[a] + 0.5) / edge;
             if !(v >= 0.0 && v < self.blocks[a] as f64) {
                 return None;
             }
             b[a] = v as usize;
-            let lo = self.origin[a] + b[a] as f64 * edge;
-            let t = if d[a] > 0.0 {
-                (lo + edge - p[a]) / d[a]
-            } else if d[a] < 0.0 {
-                (lo - p[a]) / d[a]
+            let lo = b[a] as f64 * edge - 0.5;
+            let t = if du[a] > 0.0 {
+                (lo + edge - u[a]) / du[a]
+            } else if du[a] < 0.0 {
+                (lo - u[a]) / du[a]
             } else {
                 f64::INFINITY
             };
@@ -399,8 +415,10 @@ impl Field {
     }
 }
 
-/// The samples `t0 + (s + ½) Δs`, `s = 0..n`, of a march along `eye + t d`, calling `visit(p, t)` for each one that may hold cloud and stepping over the others: those in unoccupied
-/// blocks of `field`. `visit` returns false to stop. Returns the samples visited.
+/// The samples `t0 + (s + ½) Δs`, `s = 0..n`, of a march along `eye + t d`, calling
+/// `visit(u, t)` (`u` the sample's grid coordinate, [`Field::to_u`]) for each one that may hold
+/// cloud and stepping over the others: those in unoccupied blocks of `field`. `visit` returns
+/// false to stop. Returns the samples visited.
 #[inline]
 fn walk(
     field: &Field,
@@ -415,11 +433,13 @@ fn walk(
     let mut visited = 0u64;
     // Samples before `t_known` lie in a block already found to hold cloud.
     let mut t_known = f64::NEG_INFINITY;
+    let u0 = field.to_u(eye);
+    let du = scale(d, field.inv_h);
     while s < n {
         let t = t0 + (s as f64 + 0.5) * ds;
-        let p = add(eye, scale(d, t));
+        let u = add(u0, scale(du, t));
         if t >= t_known {
-            match field.block(p, d) {
+            match field.block(u, du) {
                 Some((false, run)) => {
                     // Every sample before the block's exit is zero: go to the first after it.
                     let next = ((t + run - t0) / ds - 0.5).ceil();
@@ -435,7 +455,7 @@ fn walk(
             }
         }
         visited += 1;
-        if !visit(p, t) {
+        if !visit(u, t) {
             break;
         }
         s += 1;
@@ -533,6 +553,31 @@ impl Record {
 }
 
 impl CloudLight<'_> {
+    /// The edge of the blocks of samples that share one view-ray march ([`rows`]), in samples
+    /// of the image `cam` renders (supersampled by `s`): `s` times the whole output pixels
+    /// that fit 2.5 times into the smallest cell on screen (the cell at the box's farthest
+    /// corner), 1 to 4 pixels; `s` (one march per output pixel) when the box reaches behind
+    /// the camera.
+    pub fn block_edge(&self, cam: &CameraFrame, s: usize) -> usize {
+        let mut far = 0.0f64;
+        for c in 0..8 {
+            let p = [0, 1, 2].map(|a| {
+                if c >> a & 1 == 0 {
+                    self.lo[a]
+                } else {
+                    self.hi[a]
+                }
+            });
+            let z = dot(sub(p, cam.eye), cam.forward);
+            if z <= super::camera::NEAR {
+                return s;
+            }
+            far = far.max(z);
+        }
+        let cell_px = self.grid.cell_size * cam.pixels_per_metre(far) / s as f64;
+        s * ((cell_px / 2.5).floor() as usize).clamp(1, 4)
+    }
+
     /// Marches the view ray `eye + t d` (d unit) from where it enters the cloud's box to
     /// distance `t_end` (m), recording each step that holds cloud, into `rec` (cleared
     /// first); returns the samples read. The steps are those of [`CloudLight::march`] over the
@@ -564,8 +609,8 @@ impl CloudLight<'_> {
         let mut trans = 1.0f64;
         let mut acc = [0.0f64; 3];
         let steps = &mut rec.steps;
-        let read = walk(field, eye, d, t0, ds, n, |p, tm| {
-            let (rho, sun_t) = field.sample(p);
+        let read = walk(field, eye, d, t0, ds, n, |u, tm| {
+            let (rho, sun_t) = field.sample_u(u);
             if rho <= 0.0 {
                 return true;
             }
@@ -597,17 +642,18 @@ impl CloudLight<'_> {
 /// Draws the cloud over the composited water and background of every pixel row in
 /// parallel; see [`super::raster::render`] for the compositing.
 ///
-/// The rows come in bands of `s` (the supersampling factor): the view ray through the centre
-/// of each `s × s` block (one output pixel) is marched once, recorded, and every sample of
-/// the block reads its front (eye to water) and back (water to background) parts off that
-/// record at its own depths. The cloud varies over a cell (metres), a block over a fraction
-/// of a pixel, so this costs one march per output pixel instead of `s²` and changes the
-/// picture by the cloud's change across a pixel (measured in `docs/rendering.md`).
+/// The rows come in bands of `b` (a block edge in samples of the supersampled image, see
+/// [`CloudLight::block_edge`]): the view ray through the centre of each `b × b` block is
+/// marched once, recorded, and every sample of the block reads its front (eye to water) and
+/// back (water to background) parts off that record at its own depths, so the edges of the
+/// water and the rock stay sharp. The cloud varies over a cell, a block spans a fraction of
+/// a cell on screen, so this costs one march per block instead of `b²` and changes the
+/// picture by the cloud's change across a block (measured in `docs/rendering.md`).
 pub(crate) fn rows<'b>(
     cam: &CameraFrame,
     light: &CloudLight<'_>,
     settings: &RenderSettings,
-    s: usize,
+    b: usize,
     bands: impl IndexedParallelIterator<Item = (usize, RowBuffers<'b>)>,
 ) -> u64 {
     let w = cam.width;
@@ -616,10 +662,10 @@ pub(crate) fn rows<'b>(
             let mut n = 0u64;
             let mut rec = Record::default();
             let rows = r.rgb.len() / w;
-            for bx in 0..w.div_ceil(s) {
-                let (x0, x1) = (bx * s, ((bx + 1) * s).min(w));
+            for bx in 0..w.div_ceil(b) {
+                let (x0, x1) = (bx * b, ((bx + 1) * b).min(w));
                 let cx = 0.5 * (x0 + x1) as f64;
-                let cy = (by * s) as f64 + 0.5 * rows as f64;
+                let cy = (by * b) as f64 + 0.5 * rows as f64;
                 let d = cam.ray(cx, cy);
                 let fwd = dot(d, cam.forward);
                 // The farthest background any sample of the block shows.
