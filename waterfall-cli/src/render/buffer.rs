@@ -140,7 +140,12 @@ impl Image {
     }
 }
 
-/// Linear → sRGB-ish gamma 2.2, 8 bits.
+/// Linear → sRGB-ish gamma 2.2, 8 bits: `⌊255 v^{1/2.2} + ½⌋`, found as the number of the
+/// level thresholds `((k − ½)/255)^{2.2}` at or below `v` (no `powf` per channel).
 fn encode(v: f32) -> u8 {
-    (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0 + 0.5) as u8
+    static THRESHOLDS: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    let t = THRESHOLDS
+        .get_or_init(|| std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(2.2) as f32));
+    let v = v.clamp(0.0, 1.0);
+    t.partition_point(|&x| x <= v) as u8
 }

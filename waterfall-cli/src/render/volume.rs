@@ -529,6 +529,12 @@ impl Record {
     /// ray: the recorded steps before `t`, and the step holding `t` integrated exactly up to
     /// `t` with its (constant) density and light.
     pub fn at(&self, t: f64) -> ([f64; 3], f64) {
+        match (self.steps.first(), self.steps.last()) {
+            (None, _) => return ([0.0; 3], 1.0),
+            (Some(first), _) if t <= first.t[0] => return ([0.0; 3], 1.0),
+            (_, Some(last)) if t >= last.t[1] => return self.end,
+            _ => {}
+        }
         let j = self.steps.partition_point(|s| s.t[0] < t);
         if j == 0 {
             return ([0.0; 3], 1.0);
