@@ -58,12 +58,17 @@ impl Image {
 
     /// The image as 8-bit sRGB (gamma-encoded, clamped).
     pub fn to_rgb8(&self) -> image::RgbImage {
-        let mut out = image::RgbImage::new(self.width as u32, self.height as u32);
-        for (i, px) in out.pixels_mut().enumerate() {
-            let c = self.rgb[i];
-            *px = image::Rgb([encode(c[0]), encode(c[1]), encode(c[2])]);
-        }
-        out
+        use rayon::prelude::*;
+        let mut raw = vec![0u8; 3 * self.width * self.height];
+        raw.par_chunks_mut(3 * self.width.max(1))
+            .zip(self.rgb.par_chunks(self.width.max(1)))
+            .for_each(|(out, row)| {
+                for (px, c) in out.chunks_exact_mut(3).zip(row) {
+                    px.copy_from_slice(&c.map(encode));
+                }
+            });
+        image::RgbImage::from_raw(self.width as u32, self.height as u32, raw)
+            .expect("buffer of width × height × 3")
     }
 
     /// Writes the image as a PNG.
@@ -75,33 +80,51 @@ impl Image {
     }
 
     /// Averages `s × s` blocks (supersampling resolve). `hit` takes the block's centre sample
-    /// and `depth` the block's minimum.
+    /// and `depth` the block's minimum (both left empty when they are empty here).
     pub(crate) fn downsample(self, s: usize) -> Image {
         if s == 1 {
             return self;
         }
+        use rayon::prelude::*;
         let (w, h) = (self.width / s, self.height / s);
         let mut rgb = vec![[0.0f32; 3]; w * h];
         let mut alpha = vec![0.0f32; w * h];
         let mut water = vec![0.0f32; w * h];
-        let mut depth = vec![f64::INFINITY; w * h];
-        let mut hit = vec![Hit::Sky; w * h];
         let inv = 1.0 / (s * s) as f32;
-        for y in 0..h {
-            for x in 0..w {
-                let o = y * w + x;
-                for dy in 0..s {
-                    for dx in 0..s {
-                        let i = (y * s + dy) * self.width + x * s + dx;
-                        for c in 0..3 {
-                            rgb[o][c] += self.rgb[i][c] * inv;
+        let src = &self;
+        rgb.par_chunks_mut(w)
+            .zip(alpha.par_chunks_mut(w))
+            .zip(water.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(y, ((rgb, alpha), water))| {
+                for x in 0..w {
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let i = (y * s + dy) * src.width + x * s + dx;
+                            for c in 0..3 {
+                                rgb[x][c] += src.rgb[i][c] * inv;
+                            }
+                            alpha[x] += src.cloud_alpha[i] * inv;
+                            water[x] += src.water_alpha[i] * inv;
                         }
-                        alpha[o] += self.cloud_alpha[i] * inv;
-                        water[o] += self.water_alpha[i] * inv;
-                        depth[o] = depth[o].min(self.depth[i]);
                     }
                 }
-                hit[o] = self.hit[(y * s + s / 2) * self.width + x * s + s / 2];
+            });
+        let (mut depth, mut hit) = (Vec::new(), Vec::new());
+        if !self.depth.is_empty() {
+            depth = vec![f64::INFINITY; w * h];
+            hit = vec![Hit::Sky; w * h];
+            for y in 0..h {
+                for x in 0..w {
+                    let o = y * w + x;
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let i = (y * s + dy) * self.width + x * s + dx;
+                            depth[o] = depth[o].min(self.depth[i]);
+                        }
+                    }
+                    hit[o] = self.hit[(y * s + s / 2) * self.width + x * s + s / 2];
+                }
             }
         }
         Image {
@@ -117,7 +140,12 @@ impl Image {
     }
 }
 
-/// Linear → sRGB-ish gamma 2.2, 8 bits.
+/// Linear → sRGB-ish gamma 2.2, 8 bits: `⌊255 v^{1/2.2} + ½⌋`, found as the number of the
+/// level thresholds `((k − ½)/255)^{2.2}` at or below `v` (no `powf` per channel).
 fn encode(v: f32) -> u8 {
-    (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0 + 0.5) as u8
+    static THRESHOLDS: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    let t = THRESHOLDS
+        .get_or_init(|| std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(2.2) as f32));
+    let v = v.clamp(0.0, 1.0);
+    t.partition_point(|&x| x <= v) as u8
 }
