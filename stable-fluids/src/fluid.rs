@@ -246,6 +246,25 @@ impl StableFluids {
         self.constraints.enforce(&mut self.vel);
     }
 
+    /// Edit the face velocities (m/s) in place: `f` gets the data of the three components
+    /// (`u`, `v`, `w`, the layout of [`velocity`](Self::velocity), x fastest), then the
+    /// boundary conditions are applied again exactly as [`set_velocity_fn`](Self::set_velocity_fn)
+    /// applies them: fixed faces ([`fixed_faces`](Self::fixed_faces)) get their boundary values
+    /// back and periodic copy faces are synced from face 0. Writing `v` to a face here gives
+    /// the same state, bit for bit, as a `set_velocity_fn` whose function returns `v` there
+    /// and the old value elsewhere, at the cost of the faces written plus the fixed faces
+    /// instead of a call per face (issue 12: the drop exchange's sparse write-back). Not
+    /// projected.
+    pub fn edit_velocity<R, F>(&mut self, f: F) -> R
+    where
+        F: FnOnce([&mut [f64]; 3]) -> R,
+    {
+        let MacVelocity { u, v, w } = &mut self.vel;
+        let out = f([&mut u.data, &mut v.data, &mut w.data]);
+        self.constraints.enforce(&mut self.vel);
+        out
+    }
+
     /// Fill the velocity with the configured wind profile and project it.
     pub fn fill_wind(&mut self) -> SolveStats {
         let w = self.cfg.wind;
@@ -269,6 +288,24 @@ impl StableFluids {
     {
         let vals = self.cell_values(&f);
         self.scalars.set_temperature(vals)
+    }
+
+    /// Replace the temperature by `values` (K, > 0 and finite; one per cell, x fastest): the
+    /// same state as [`set_temperature_fn`](Self::set_temperature_fn) returning `values[idx]`
+    /// at the centre of cell `idx`, without a call per cell.
+    ///
+    /// # Errors
+    /// [`FluidError::WrongLength`] or an invalid value (nothing changes).
+    pub fn set_temperature(&mut self, values: Vec<f64>) -> Result<(), FluidError> {
+        let n = self.cfg.grid.cell_count();
+        if values.len() != n {
+            return Err(FluidError::WrongLength {
+                field: "temperature",
+                got: values.len(),
+                expected: n,
+            });
+        }
+        self.scalars.set_temperature(values)
     }
 
     fn cell_values<T, F>(&self, f: &F) -> Vec<T>
