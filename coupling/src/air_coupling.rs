@@ -12,10 +12,12 @@
 //! [`AirCoupling::wall_momentum`]). Drops outside the grid carry no mass in the exchange (the
 //! air there is still and not simulated). Tracer parcels (Stokes-time shortcut) stay one-way.
 //!
-//! The face arrays go back with `StableFluids::set_velocity_fn` (every face, O(faces) per step):
-//! stable-fluids has no face-write API on this branch (the `add_impulses` of h-sf's f400482
-//! splats point impulses with face-independent shares, the variant `two_way.rs` shows to
-//! amplify kinetic energy at high loading, so it is not used).
+//! The exchange writes the faces it touched straight into the grid's velocity
+//! (`StableFluids::edit_velocity`, which applies the boundary conditions again afterwards):
+//! O(touched faces) per step, the same state as the earlier whole-grid `set_velocity_fn`
+//! write-back (O(faces), a closure call and three index roundings per face). The
+//! `add_impulses` of h-sf's f400482 splats point impulses with face-independent shares, the
+//! variant `two_way.rs` shows to amplify kinetic energy at high loading, so it is not used.
 
 use nalgebra::Vector3;
 use waterfall_droplet::AirField;
@@ -132,33 +134,16 @@ impl AirCoupling {
             // no drop in the grid: nothing to return, skip the O(faces) write-back
             return;
         }
-        let mut air = {
-            let v = fluid.velocity();
-            [v.u.data.clone(), v.v.data.clone(), v.w.data.clone()]
-        };
-        {
-            // finish resets the wall sum, correct adds to it: after both it is this step's
-            let [a0, a1, a2] = &mut air;
-            self.exchange.finish([a0, a1, a2], &self.states, dt);
-            let [a0, a1, a2] = &mut air;
-            self.exchange
-                .correct([a0, a1, a2], self.rho, &self.states, new_velocity, dt);
-            self.wall += self.exchange.wall_momentum();
-        }
-        let l = self.exchange.layout();
-        let (h, o) = (l.h, l.origin);
-        let n = [0, 1, 2].map(|a| l.n(a));
-        // face centres map back to their own index (rounding of the exact lattice position)
-        let idx = |b: usize, x: &Vector3<f64>| {
-            let nb = n[b];
-            let c: [usize; 3] = [0, 1, 2].map(|e| {
-                let off = if e == b { 0.0 } else { 0.5 };
-                (((x[e] - o[e]) / h - off).round().max(0.0) as usize).min(nb[e] - 1)
-            });
-            c[0] + nb[0] * (c[1] + nb[1] * c[2])
-        };
-        fluid.set_velocity_fn(|x| {
-            Vector3::new(air[0][idx(0, x)], air[1][idx(1, x)], air[2][idx(2, x)])
+        // finish resets the wall sum, correct adds to it: after both it is this step's.
+        // Both write the touched faces in place; the boundary conditions are applied again
+        // after them (`edit_velocity`, the same state as a whole-grid `set_velocity_fn`
+        // write-back at the cost of the touched faces).
+        let ex = &mut self.exchange;
+        let (states, rho) = (&self.states, self.rho);
+        fluid.edit_velocity(|[a0, a1, a2]| {
+            ex.finish([&mut *a0, &mut *a1, &mut *a2], states, dt);
+            ex.correct([a0, a1, a2], rho, states, new_velocity, dt);
         });
+        self.wall += self.exchange.wall_momentum();
     }
 }
