@@ -16,10 +16,18 @@ use std::io::{Read, Write};
 
 use base64::Engine as _;
 use base64::engine::general_purpose::STANDARD as B64;
+use rayon::prelude::*;
 use thiserror::Error;
 
 /// Uncompressed bytes per zlib block (VTK's default, 32 KiB).
 pub const BLOCK_SIZE: usize = 32 * 1024;
+
+/// The zlib level of the frames: level 1 (`Compression::fast()`). Measured on the default
+/// run's 228 frame files (docs/speed.md, "Stage B speed (session 6)"): against the default
+/// level 6 (serial) the files grow by 0.15 % and the compression's share of stage B falls
+/// from 7.7 % to 2.9 % (with the blocks compressed in parallel); any zlib reader (VTK,
+/// ParaView, meshio, vtkio) inflates every level alike.
+pub const COMPRESSION: flate2::Compression = flate2::Compression::fast();
 
 /// The values of an array, in their file type.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,10 +142,12 @@ impl Appended {
 /// One array's bytes as VTK writes them with zlib compression and base64: the encoded block
 /// header, then the encoded compressed blocks.
 pub fn encode_block(bytes: &[u8]) -> String {
+    // The blocks are independent zlib streams: compressed in parallel, kept in order (the
+    // file does not depend on the thread count).
     let blocks: Vec<Vec<u8>> = bytes
-        .chunks(BLOCK_SIZE)
+        .par_chunks(BLOCK_SIZE)
         .map(|c| {
-            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), COMPRESSION);
             z.write_all(c).expect("writing to a Vec cannot fail");
             z.finish().expect("writing to a Vec cannot fail")
         })
