@@ -220,6 +220,15 @@ pub struct AdvectionBuffers {
     back: Vec<f64>,
     fwd: Option<Field>,
     corr: Option<Field>,
+    /// The old values of the donor-cell step ([`MassTransport::FluxForm`]).
+    donor: [Vec<f64>; 3],
+}
+
+impl AdvectionBuffers {
+    /// The donor-cell step's buffer of old values.
+    pub(crate) fn donor(&mut self) -> &mut [Vec<f64>; 3] {
+        &mut self.donor
+    }
 }
 
 /// A field shaped like `like` in `slot` (reused when the shape matches), its data equal to
@@ -264,6 +273,7 @@ pub fn advect_field_buffered(
         back,
         fwd,
         corr,
+        ..
     } = buf;
     match scheme {
         AdvectionScheme::SemiLagrangian => {
@@ -359,26 +369,35 @@ where
     std::mem::swap(&mut field.data, out);
 }
 
-/// One conservative donor-cell step of `∂ψ/∂t + ∇·(u ψ) = 0` for a cell-centred perturbation
-/// `psi` (background 0 outside the domain: inflow brings ψ = 0), on cells inside `region`.
-/// Returns the amount `Σ_boundary u_n ψ_upwind h² Δt` carried out through non-periodic domain
-/// faces (unit of ψ times m³); the update is exactly conservative: each face flux is
-/// computed identically for both of its cells.
-pub(crate) fn donor_cell_step(
-    psi: &mut Field,
+/// One conservative donor-cell step of `∂ψ/∂t + ∇·(u ψ) = 0` for `N` cell-centred
+/// perturbations `psis` (background 0 outside the domain: inflow brings ψ = 0) through the
+/// same velocity, on cells inside `region`, in one sweep (the face velocities are loaded once
+/// for all fields; each field's arithmetic is that of a step of its own). Returns for each
+/// field the amount `Σ_boundary u_n ψ_upwind h² Δt` carried out through non-periodic domain
+/// faces (unit of ψ times m³); the update is exactly conservative: each face flux is computed
+/// identically for both of its cells. `scratch` holds the old values (reused, no allocation
+/// per call).
+pub(crate) fn donor_cell_step<const N: usize>(
+    psis: [&mut Field; N],
     vel: &MacVelocity,
     dt: f64,
     h: f64,
     periodic: [bool; 3],
     region: IndexBox,
-) -> f64 {
-    let n = psi.n;
+    scratch: &mut [Vec<f64>; N],
+) -> [f64; N] {
+    let n = psis[0].n;
     let [nx, ny, nz] = n;
     let slab = nx * ny;
-    let src = psi.data.clone();
+    for (buf, psi) in scratch.iter_mut().zip(&psis) {
+        debug_assert_eq!(psi.n, n);
+        buf.clear();
+        buf.extend_from_slice(&psi.data);
+    }
+    let srcs: [&[f64]; N] = std::array::from_fn(|q| scratch[q].as_slice());
     let c = dt / h;
     // Value of ψ in cell (i,j,k) with i possibly −1 or n (ghost): wrap or 0.
-    let get = |ci: isize, cj: isize, ck: isize| -> f64 {
+    let get = |src: &[f64], ci: isize, cj: isize, ck: isize| -> f64 {
         let w = |v: isize, m: usize, p: bool| -> Option<usize> {
             if v >= 0 && (v as usize) < m {
                 Some(v as usize)
@@ -398,58 +417,112 @@ pub(crate) fn donor_cell_step(
         }
     };
     let flux = |u: f64, left: f64, right: f64| if u > 0.0 { u * left } else { u * right };
-    // per-slab partial sums added in slab order: independent of the thread count
-    let mut parts = Vec::new();
-    psi.data
-        .par_chunks_mut(slab)
-        .enumerate()
-        .map(|(k, out)| {
-            if k < region.lo[2] || k >= region.hi[2] {
-                return 0.0;
-            }
-            let mut lost = 0.0;
-            for j in region.lo[1]..region.hi[1] {
-                for i in region.lo[0]..region.hi[0] {
-                    let (ii, jj, kk) = (i as isize, j as isize, k as isize);
-                    let me = src[i + nx * (j + ny * k)];
-                    let fxm = flux(vel.u.at(i, j, k), get(ii - 1, jj, kk), me);
-                    let fxp = flux(vel.u.at(i + 1, j, k), me, get(ii + 1, jj, kk));
-                    let fym = flux(vel.v.at(i, j, k), get(ii, jj - 1, kk), me);
-                    let fyp = flux(vel.v.at(i, j + 1, k), me, get(ii, jj + 1, kk));
-                    let fzm = flux(vel.w.at(i, j, k), get(ii, jj, kk - 1), me);
-                    let fzp = flux(vel.w.at(i, j, k + 1), me, get(ii, jj, kk + 1));
-                    out[i + nx * j] = me - c * ((fxp - fxm) + (fyp - fym) + (fzp - fzm));
+    let (ud, vd, wd) = (&vel.u.data, &vel.v.data, &vel.w.data);
+    // strides of the face arrays: u has nx + 1 faces per row, v ny + 1 rows per slab
+    let (usx, vslab) = (nx + 1, nx * (ny + 1));
+    let slab_body = |k: usize, outs: [&mut [f64]; N]| -> [f64; N] {
+        let mut lost = [0.0; N];
+        if k < region.lo[2] || k >= region.hi[2] {
+            return lost;
+        }
+        let k_inner = k >= 1 && k + 1 < nz;
+        for j in region.lo[1]..region.hi[1] {
+            let jk_inner = k_inner && j >= 1 && j + 1 < ny;
+            for i in region.lo[0]..region.hi[0] {
+                let (ii, jj, kk) = (i as isize, j as isize, k as isize);
+                let idx = i + nx * (j + ny * k);
+                let inner = jk_inner && i >= 1 && i + 1 < nx;
+                let fu = i + usx * (j + ny * k);
+                let fv = i + nx * j + vslab * k;
+                let (uxm, uxp) = (ud[fu], ud[fu + 1]);
+                let (vym, vyp) = (vd[fv], vd[fv + nx]);
+                let (wzm, wzp) = (wd[idx], wd[idx + slab]);
+                for q in 0..N {
+                    let src = srcs[q];
+                    let me = src[idx];
+                    // the six neighbours: direct loads inside the box (the values the
+                    // ghost-aware `get` returns there), `get` on the box's edges
+                    let [xm, xp, ym, yp, zm, zp] = if inner {
+                        [
+                            src[idx - 1],
+                            src[idx + 1],
+                            src[idx - nx],
+                            src[idx + nx],
+                            src[idx - slab],
+                            src[idx + slab],
+                        ]
+                    } else {
+                        [
+                            get(src, ii - 1, jj, kk),
+                            get(src, ii + 1, jj, kk),
+                            get(src, ii, jj - 1, kk),
+                            get(src, ii, jj + 1, kk),
+                            get(src, ii, jj, kk - 1),
+                            get(src, ii, jj, kk + 1),
+                        ]
+                    };
+                    let fxm = flux(uxm, xm, me);
+                    let fxp = flux(uxp, me, xp);
+                    let fym = flux(vym, ym, me);
+                    let fyp = flux(vyp, me, yp);
+                    let fzm = flux(wzm, zm, me);
+                    let fzp = flux(wzp, me, zp);
+                    outs[q][i + nx * j] = me - c * ((fxp - fxm) + (fyp - fym) + (fzp - fzm));
+                    if inner {
+                        continue;
+                    }
+                    let lost = &mut lost[q];
                     if !periodic[0] {
                         if i == 0 {
-                            lost -= fxm;
+                            *lost -= fxm;
                         }
                         if i + 1 == nx {
-                            lost += fxp;
+                            *lost += fxp;
                         }
                     }
                     if !periodic[1] {
                         if j == 0 {
-                            lost -= fym;
+                            *lost -= fym;
                         }
                         if j + 1 == ny {
-                            lost += fyp;
+                            *lost += fyp;
                         }
                     }
                     if !periodic[2] {
                         if k == 0 {
-                            lost -= fzm;
+                            *lost -= fzm;
                         }
                         if k + 1 == nz {
-                            lost += fzp;
+                            *lost += fzp;
                         }
                     }
                 }
             }
-            lost
-        })
+        }
+        lost
+    };
+    // per-slab partial sums added in slab order: independent of the thread count
+    let mut chunks: Vec<[&mut [f64]; N]> = Vec::with_capacity(nz);
+    {
+        let mut iters: [_; N] = psis.map(|p| p.data.chunks_mut(slab));
+        for _ in 0..nz {
+            chunks.push(std::array::from_fn(|q| {
+                iters[q].next().expect("one chunk per slab")
+            }));
+        }
+    }
+    let mut parts = Vec::new();
+    chunks
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, outs)| slab_body(k, outs))
         .collect_into_vec(&mut parts);
-    let outflow: f64 = parts.iter().sum();
-    outflow * h * h * dt
+    let mut outflow = [0.0; N];
+    for q in 0..N {
+        let s: f64 = parts.iter().map(|p| p[q]).sum();
+        outflow[q] = s * h * h * dt;
+    }
+    outflow
 }
 
 /// Explicit forward-Euler advection with central differences, `ψ ← ψ − Δt u·∇ψ`, on a

@@ -284,10 +284,12 @@ impl Scalars {
                     .data
                     .par_iter_mut()
                     .for_each(|t| *t -= t_amb);
+                let buf = scratch.donor();
                 for _ in 0..nsub {
-                    out += donor_cell_step(&mut self.vapour, vel, sdt, h, periodic, region);
-                    donor_cell_step(&mut self.age_mass, vel, sdt, h, periodic, region);
-                    donor_cell_step(&mut self.temperature, vel, sdt, h, periodic, region);
+                    // the three scalars in one sweep (each with its own step's arithmetic)
+                    let fields = [&mut self.vapour, &mut self.age_mass, &mut self.temperature];
+                    let [lost, _, _] = donor_cell_step(fields, vel, sdt, h, periodic, region, buf);
+                    out += lost;
                 }
                 self.temperature
                     .data
