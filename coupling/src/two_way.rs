@@ -46,8 +46,9 @@
 //! the component's own axis (half of its dual cell lies outside), so a uniform lattice of
 //! parcels gives a uniform loading.
 //!
-//! Cost: two passes of 24 weights per parcel (predictor and wall shares) and a copy of the
-//! face arrays (`u*` starts as the air); see docs/cloud.md.
+//! Cost: the 24 weights of each parcel computed once per step (in the predictor, kept for the
+//! wall shares and the correction), passes over them, and a copy of the face arrays (`u*`
+//! starts as the air); see docs/cloud.md.
 
 use nalgebra::Vector3;
 use waterfall_stable_fluids::GridSpec;
@@ -190,6 +191,10 @@ pub struct Exchange {
     star: [Vec<f64>; 3],
     touched: [Vec<usize>; 3],
     wall: Vector3<f64>,
+    /// The parcels' weights on the three components, computed once per step by
+    /// [`Exchange::predict`] and reused by [`Exchange::finish`] and [`Exchange::correct`]
+    /// for a parcel at the same position (bit-identical to computing them again).
+    cache: Vec<(Vector3<f64>, [Weights; 3])>,
 }
 
 impl Exchange {
@@ -206,6 +211,7 @@ impl Exchange {
             star,
             touched: [vec![], vec![], vec![]],
             wall: Vector3::zeros(),
+            cache: Vec::new(),
         }
     }
 
@@ -255,15 +261,23 @@ impl Exchange {
         for a in 0..3 {
             self.star[a].copy_from_slice(air[a]);
         }
+        let layout = &self.layout;
+        self.cache.clear();
+        self.cache.extend(parcels.iter().map(|p| {
+            (
+                p.position,
+                [0, 1, 2].map(|a| layout.weights(a, &p.position)),
+            )
+        }));
         // accumulate Σ w m β and Σ w m β (v + g′Δt); `star` holds u until first touched
-        for p in parcels {
+        for (p, (_, ws)) in parcels.iter().zip(&self.cache) {
             let mb = p.implicit_share(dt);
             if mb == 0.0 {
                 continue;
             }
-            for a in 0..3 {
+            for (a, wa) in ws.iter().enumerate() {
                 let target = p.velocity[a] + p.gravity[a] * dt;
-                for (f, w) in self.layout.weights(a, &p.position) {
+                for &(f, w) in wa {
                     if w == 0.0 || self.fixed[a][f] {
                         continue;
                     }
@@ -289,6 +303,16 @@ impl Exchange {
         Vector3::from_fn(|a, _| self.layout.sample(a, &self.star[a], x))
     }
 
+    /// The weights of parcel `i` (at `x`) on the three components: those
+    /// [`Exchange::predict`] kept when it saw the parcel at the same position, else computed.
+    #[inline]
+    fn parcel_weights(&self, i: usize, x: &Vector3<f64>) -> [Weights; 3] {
+        match self.cache.get(i) {
+            Some((y, w)) if y == x => *w,
+            _ => [0, 1, 2].map(|a| self.layout.weights(a, x)),
+        }
+    }
+
     /// Finish the step: the air takes `u*` on every face the parcels touched. When each drop
     /// was stepped by [`implicit_drop_velocity`] in `u*` with the rate of its [`ParcelState`],
     /// this returns every parcel's impulse exactly: the face-f share of parcel i,
@@ -304,14 +328,15 @@ impl Exchange {
                 comp[f] = self.star[a][f];
             }
         }
-        for p in parcels {
+        for (i, p) in parcels.iter().enumerate() {
             let mb = p.implicit_share(dt);
             if mb == 0.0 {
                 continue;
             }
-            for a in 0..3 {
+            let ws = self.parcel_weights(i, &p.position);
+            for (a, wa) in ws.iter().enumerate() {
                 let target = p.velocity[a] + p.gravity[a] * dt;
-                for (f, w) in self.layout.weights(a, &p.position) {
+                for &(f, w) in wa {
                     if w != 0.0 && self.fixed[a][f] {
                         self.wall[a] += w * mb * (target - self.star[a][f]);
                     }
@@ -333,14 +358,19 @@ impl Exchange {
         dt: f64,
     ) {
         let mut air = air;
-        for (p, v1) in parcels.iter().zip(new_velocity) {
-            let lin = implicit_drop_velocity(p, &self.sample_star(&p.position), dt);
+        for (i, (p, v1)) in parcels.iter().zip(new_velocity).enumerate() {
+            let ws = self.parcel_weights(i, &p.position);
+            // u* at the parcel: `sample_star` with the kept weights (the same sums)
+            let star = Vector3::from_fn(|a, _| {
+                ws[a].iter().map(|&(f, w)| w * self.star[a][f]).sum::<f64>()
+            });
+            let lin = implicit_drop_velocity(p, &star, dt);
             let j = (v1 - lin) * p.mass;
             for (a, comp) in air.iter_mut().enumerate() {
                 if j[a] == 0.0 {
                     continue;
                 }
-                for (f, w) in self.layout.weights(a, &p.position) {
+                for &(f, w) in &ws[a] {
                     if self.fixed[a][f] {
                         self.wall[a] -= w * j[a];
                     } else {
