@@ -158,3 +158,60 @@ fn bad_face_writes_are_refused_and_change_nothing() {
     assert_eq!(v[0], v[10]);
     assert_ne!(v[0], before[0][0]);
 }
+
+/// `edit_velocity` (in-place face writes, boundary conditions re-applied) gives the state,
+/// bit for bit, of a whole-grid `set_velocity_fn` write-back of the same face values (the
+/// write-back the coupling used before), with and without periodic axes; likewise
+/// `set_temperature` against `set_temperature_fn`.
+#[test]
+fn in_place_face_writes_equal_the_whole_grid_write_back() {
+    for periodic in [false, true] {
+        let mut a = boxed(periodic);
+        let mut b = boxed(periodic);
+        let g = a.grid().clone();
+        let mut s = 11u64;
+        let mut want = faces(&a);
+        for comp in &mut want {
+            for v in comp.iter_mut().step_by(3) {
+                *v += rng(&mut s);
+            }
+        }
+        a.edit_velocity(|[u, v, w]| {
+            u.copy_from_slice(&want[0]);
+            v.copy_from_slice(&want[1]);
+            w.copy_from_slice(&want[2]);
+        });
+        let n: [[usize; 3]; 3] = std::array::from_fn(|c| {
+            let mut n = g.dims;
+            n[c] += 1;
+            n
+        });
+        let idx = |c: usize, x: &Vector3<f64>| {
+            let e: [usize; 3] = std::array::from_fn(|e| {
+                let off = if e == c { 0.0 } else { 0.5 };
+                let q = ((x[e] - g.origin[e]) / g.cell_size - off).round().max(0.0) as usize;
+                q.min(n[c][e] - 1)
+            });
+            e[0] + n[c][0] * (e[1] + n[c][1] * e[2])
+        };
+        b.set_velocity_fn(|x| {
+            Vector3::new(want[0][idx(0, x)], want[1][idx(1, x)], want[2][idx(2, x)])
+        });
+        assert_eq!(faces(&a), faces(&b), "periodic {periodic}");
+        let t: Vec<f64> = (0..g.cell_count())
+            .map(|i| 280.0 + 0.01 * i as f64)
+            .collect();
+        a.set_temperature(t.clone()).unwrap();
+        let [nx, ny, _] = g.dims;
+        b.set_temperature_fn(|x| {
+            let c: [usize; 3] = std::array::from_fn(|e| {
+                ((x[e] - g.origin[e]) / g.cell_size - 0.5).round() as usize
+            });
+            t[c[0] + nx * (c[1] + ny * c[2])]
+        })
+        .unwrap();
+        assert_eq!(a.temperature_field().values, b.temperature_field().values);
+        assert!(a.set_temperature(vec![280.0; 3]).is_err());
+        assert!(a.set_temperature(vec![-1.0; g.cell_count()]).is_err());
+    }
+}
