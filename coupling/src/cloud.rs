@@ -166,33 +166,15 @@ pub fn mist_loading(
     dw
 }
 
-/// Add `dw` (m/s, z-face layout) to the grid's z-faces in one write-back
-/// (`set_velocity_fn`, O(faces); stable-fluids has no face-write API), then the boundary
-/// conditions are applied again as `set_velocity_fn` does.
+/// Add `dw` (m/s, z-face layout) to the grid's z-faces in place; the boundary conditions are
+/// then applied again (`StableFluids::edit_velocity`: the same state as the earlier
+/// whole-grid `set_velocity_fn` write-back, without a closure call per face).
 fn add_to_faces(fluid: &mut StableFluids, dw: &[f64]) {
-    let g = fluid.grid().clone();
-    let (h, o) = (g.cell_size, g.origin);
-    let vel = fluid.velocity();
-    let mut air = [0, 1, 2].map(|a| vel.component(a).data.clone());
-    for (w, d) in air[2].iter_mut().zip(dw) {
-        *w += d;
-    }
-    let n = [0, 1, 2].map(|b| {
-        let mut n = g.dims;
-        n[b] += 1;
-        n
+    fluid.edit_velocity(|[_, _, w]| {
+        for (w, d) in w.iter_mut().zip(dw) {
+            *w += d;
+        }
     });
-    // face centres map back to their own index (rounding of the exact lattice position)
-    let idx = |b: usize, x: &Vector3<f64>| {
-        let nb = n[b];
-        let c: [usize; 3] = [0, 1, 2].map(|e| {
-            let off = if e == b { 0.0 } else { 0.5 };
-            (((x[e] - o[e]) / h - off).round().max(0.0) as usize).min(nb[e] - 1)
-        });
-        c[0] + nb[0] * (c[1] + nb[1] * c[2])
-    };
-    fluid
-        .set_velocity_fn(|x| Vector3::new(air[0][idx(0, x)], air[1][idx(1, x)], air[2][idx(2, x)]));
 }
 
 /// Where cloud mass first appeared (the paper's Fig. 4 as a number), kg.
@@ -449,14 +431,7 @@ impl Cloud {
                 .zip(&dv)
                 .map(|(t, d)| t - crate::mist::latent_cooling(*d, heat_capacity))
                 .collect();
-            let (o, h) = (grid.origin, grid.cell_size);
-            let cell = |x: &Vector3<f64>| {
-                let c = [0, 1, 2].map(|a| {
-                    (((x[a] - o[a]) / h - 0.5).round().max(0.0) as usize).min(grid.dims[a] - 1)
-                });
-                c[0] + nx * (c[1] + ny * c[2])
-            };
-            self.fluid.set_temperature_fn(|x| t[cell(x)])?;
+            self.fluid.set_temperature(t)?;
         }
         Ok((
             report,
