@@ -3,7 +3,6 @@
 //! iterations) and the dam break of Koshizuka & Oka (1996) against the data and against WCSPH
 //! at the same resolution. Figures in `docs/sph-solver.md`, "DFSPH (session 6)".
 
-use waterfall_sph::nalgebra::Vector2;
 use waterfall_sph::solver::{PressureSolver, Scene, Solver, SolverParams, StepSize, WallModel};
 use waterfall_sph::validation::dam_break::{
     self, column_height, interpolate, run, scene_from, spacing, surge_front, tank,
@@ -11,18 +10,7 @@ use waterfall_sph::validation::dam_break::{
 
 /// A column `width` × `height` (m) at Δx = `dx` (m), at rest in a box open at the top, DFSPH.
 fn column(dx: f64, width: f64, height: f64) -> Solver<f64, 2> {
-    let g = 9.81;
-    let mut params = SolverParams::<f64, 2>::water(dx, (2.0 * g * height).sqrt());
-    params.pressure_solver = PressureSolver::dfsph();
-    Scene::new(
-        params,
-        Vector2::new(-0.2, -0.2),
-        Vector2::new(width + 0.2, 2.0 * height + 0.2),
-    )
-    .hydrostatic_block(Vector2::zeros(), Vector2::new(width, height))
-    .box_walls(Vector2::zeros(), Vector2::new(width, 1.5 * height), true)
-    .build()
-    .unwrap()
+    crate::hydrostatic::column_scene(dx, width, height, PressureSolver::dfsph())
 }
 
 /// Hydrostatic column 0.2 m × 0.4 m at Δx = 1 cm (800 particles), 1 s. Analytic pressure
@@ -174,9 +162,8 @@ fn dfsph_dam_break_against_data_and_wcsph() {
 #[test]
 #[ignore = "measurement for docs/sph-solver.md (about a minute)"]
 fn wcsph_density_error_against_bound() {
-    for eta in [1.0e-2, 5.0e-3, 3.0e-3, 1.0e-3] {
-        let mut p = dam_break::params(20, WallModel::water_no_slip());
-        p.density_error = eta;
+    // (steps, worst and mean average density error) over the first 0.05 s of the dam break
+    let errors = |p| {
         let mut s = scene_from(p).unwrap();
         let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0);
         while s.time() < 0.05 {
@@ -186,30 +173,25 @@ fn wcsph_density_error_against_bound() {
             sum += e;
             n += 1;
         }
+        (s.steps(), 100.0 * worst, 100.0 * sum / n as f64)
+    };
+    let mut wcsph = Vec::new();
+    for eta in [1.0e-2, 5.0e-3, 3.0e-3, 1.0e-3] {
+        let mut p = dam_break::params(20, WallModel::water_no_slip());
+        p.density_error = eta;
+        let (steps, worst, mean) = errors(p);
         eprintln!(
-            "WCSPH eta {eta}: {} steps, average density error worst {:.4} %, mean {:.4} %",
-            s.steps(),
-            100.0 * worst,
-            100.0 * sum / n as f64
+            "WCSPH eta {eta}: {steps} steps, average density error worst {worst:.4} %, mean {mean:.4} %"
         );
+        wcsph.push(worst);
     }
     let mut p = dam_break::params(20, WallModel::water_no_slip());
     p.pressure_solver = PressureSolver::dfsph();
-    let mut s = scene_from(p).unwrap();
-    let (mut worst, mut sum, mut n) = (0.0f64, 0.0, 0);
-    while s.time() < 0.05 {
-        s.step(StepSize::Adaptive).unwrap();
-        let e = s.average_density_error();
-        worst = worst.max(e);
-        sum += e;
-        n += 1;
-    }
-    eprintln!(
-        "DFSPH: {} steps, average density error worst {:.4} %, mean {:.4} %",
-        s.steps(),
-        100.0 * worst,
-        100.0 * sum / n as f64
-    );
+    let (steps, worst, mean) = errors(p);
+    eprintln!("DFSPH: {steps} steps, average density error worst {worst:.4} %, mean {mean:.4} %");
+    // a tighter WCSPH bound gives a smaller error; DFSPH holds 0.1 %
+    assert!(wcsph.windows(2).all(|w| w[1] <= w[0]), "{wcsph:?}");
+    assert!(worst <= 0.1, "DFSPH worst {worst} %");
 }
 
 /// The WCSPH path's emitter, sink and air drag with DFSPH: a 2D lip (0.1 m, U = 2 m/s,

@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 
 use waterfall_sph::nalgebra::Vector2;
-use waterfall_sph::solver::{Scene, SolverParams, StepSize};
+use waterfall_sph::solver::{PressureSolver, Scene, Solver, SolverParams, StepSize};
 
 struct Outcome {
     /// Relative error of the mid-depth pressure (averaged over the middle row and over the
@@ -28,10 +28,18 @@ struct Outcome {
     wall_mean_displacement: f64,
 }
 
-fn column(dx: f64, width: f64, height: f64, t_end: f64) -> Outcome {
+/// A column `width` × `height` (m) at Δx = `dx` (m), at rest in a box open at the top, with
+/// the default parameters but the pressure solver `solver` (also the DFSPH tests' column).
+pub(crate) fn column_scene(
+    dx: f64,
+    width: f64,
+    height: f64,
+    solver: PressureSolver<f64>,
+) -> Solver<f64, 2> {
     let g = 9.81;
-    let params = SolverParams::<f64, 2>::water(dx, (2.0 * g * height).sqrt());
-    let mut s = Scene::new(
+    let mut params = SolverParams::<f64, 2>::water(dx, (2.0 * g * height).sqrt());
+    params.pressure_solver = solver;
+    Scene::new(
         params,
         Vector2::new(-0.2, -0.2),
         Vector2::new(width + 0.2, 2.0 * height + 0.2),
@@ -39,7 +47,12 @@ fn column(dx: f64, width: f64, height: f64, t_end: f64) -> Outcome {
     .hydrostatic_block(Vector2::zeros(), Vector2::new(width, height))
     .box_walls(Vector2::zeros(), Vector2::new(width, 1.5 * height), true)
     .build()
-    .unwrap();
+    .unwrap()
+}
+
+fn column(dx: f64, width: f64, height: f64, t_end: f64) -> Outcome {
+    let g = 9.81;
+    let mut s = column_scene(dx, width, height, PressureSolver::Wcsph);
     let rest: HashMap<u64, Vector2<f64>> = s
         .ids()
         .iter()
