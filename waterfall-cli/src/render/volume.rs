@@ -559,7 +559,7 @@ impl Record {
 }
 
 impl CloudLight<'_> {
-    /// The edge of the blocks of samples that share one view-ray march ([`rows`]), in samples
+    /// The edge of the blocks of samples that share one view-ray march (`rows`), in samples
     /// of the image `cam` renders (supersampled by `s`): `s` times the whole output pixels
     /// that fit 2.5 times into the smallest cell on screen (the cell at the box's farthest
     /// corner), 1 to 4 pixels; `s` (one march per output pixel) when the box reaches behind
