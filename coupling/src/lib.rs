@@ -70,6 +70,7 @@ pub mod spray;
 pub mod stage_a;
 pub mod stage_b;
 pub mod stream_fields;
+pub mod subgrid;
 pub mod two_way;
 pub mod warning;
 

@@ -21,6 +21,7 @@ use crate::error::CouplingError;
 use crate::rng::SplitMix64;
 use crate::scene::{DropDrag, Scene};
 use crate::splash::{Parcel, ParcelRecipe};
+use crate::subgrid::{Subgrid, well_mixed_drift};
 use crate::two_way::ParcelState;
 
 /// What made a spray parcel; each origin draws from its own random stream
@@ -94,6 +95,18 @@ struct Tracer {
     diameter: f64,
     settling: f64,
     meta: DropMeta,
+    /// Seen sub-grid fluctuation of the air (m/s; [`crate::subgrid`]); `None` until first
+    /// drawn.
+    seen: Option<Vector3<f64>>,
+}
+
+/// The sub-grid eddies a step's parcels see, and the random stream of their fluctuations
+/// (drawn in store order, so a run is the same with any thread count).
+pub struct Turbulence<'a> {
+    /// The eddies of the cloud grid's cells.
+    pub eddies: &'a Subgrid,
+    /// The step's random stream.
+    pub rng: &'a mut SplitMix64,
 }
 
 /// A copy of the drops' state for output.
@@ -116,6 +129,9 @@ pub struct DropsView {
 pub struct SprayPhase {
     drops: DropSet<f64>,
     meta: Vec<DropMeta>,
+    /// Seen sub-grid fluctuation of the air per integrated drop (m/s), same order; `None`
+    /// until first drawn (then from the stationary distribution of its cell's eddies).
+    seen: Vec<Option<Vector3<f64>>>,
     tracers: Vec<Tracer>,
     model: Model<f64>,
     recipe: ParcelRecipe,
@@ -185,6 +201,7 @@ impl SprayPhase {
         Ok(Self {
             drops,
             meta: Vec::new(),
+            seen: Vec::new(),
             tracers: Vec::new(),
             model,
             recipe,
@@ -273,6 +290,7 @@ impl SprayPhase {
             birth: now,
             source: id,
         });
+        self.seen.push(None);
         Ok(())
     }
 
@@ -343,6 +361,7 @@ impl SprayPhase {
                     diameter: p.diameter,
                     settling,
                     meta,
+                    seen: None,
                 });
                 continue;
             }
@@ -353,6 +372,7 @@ impl SprayPhase {
                 lifetime: f64::INFINITY,
             })?;
             self.meta.push(meta);
+            self.seen.push(None);
         }
         Ok(())
     }
@@ -362,14 +382,79 @@ impl SprayPhase {
     ///
     /// # Errors
     /// [`DropletError`] from the integrator.
-    pub fn step<A: AirField<f64>>(&mut self, air: &A, dt: f64) -> Result<(), DropletError> {
+    ///
+    /// With `turbulence` ([`crate::subgrid`]), each parcel then responds to its seen sub-grid
+    /// fluctuation of the air ([`SprayPhase::disperse`]).
+    pub fn step<A: AirField<f64>>(
+        &mut self,
+        air: &A,
+        dt: f64,
+        mut turbulence: Option<Turbulence<'_>>,
+    ) -> Result<(), DropletError> {
         self.drops.step(air, dt)?;
+        if let Some(t) = turbulence.as_mut() {
+            self.disperse(t, air, dt);
+        }
+        self.move_tracers(air, dt, turbulence);
+        Ok(())
+    }
+
+    /// Tracers move at the air velocity (plus their seen fluctuation) less their settling.
+    fn move_tracers<A: AirField<f64>>(
+        &mut self,
+        air: &A,
+        dt: f64,
+        mut turbulence: Option<Turbulence<'_>>,
+    ) {
         for t in &mut self.tracers {
             let u = air.velocity(&t.position);
-            t.velocity = u - Vector3::new(0.0, 0.0, t.settling);
+            let settle = Vector3::new(0.0, 0.0, t.settling);
+            let seen = match turbulence.as_mut() {
+                Some(turb) => advance_seen(turb, &t.position, t.seen, &settle, dt),
+                None => Vector3::zeros(),
+            };
+            t.seen = Some(seen);
+            t.velocity = u + seen - settle;
             t.position += t.velocity * dt;
         }
-        Ok(())
+    }
+
+    /// The linearised drag rate (1/s) of a drop of diameter `d` (m) at velocity `v` (m/s) in
+    /// air moving at `u` (m/s) of density `rho` (kg/m³): the component of its drag
+    /// acceleration along the slip per unit slip, or the Stokes rate at zero slip.
+    fn drag_rate(&self, d: f64, v: &Vector3<f64>, u: &Vector3<f64>, rho: f64) -> f64 {
+        let g = self.model.reduced_gravity(rho);
+        let w = u - v;
+        if w.norm_squared() > 1e-24 {
+            ((self.model.acceleration(d, v, u, rho) - g).dot(&w) / w.norm_squared()).max(0.0)
+        } else {
+            1.0 / self.model.stokes_relaxation_time(d)
+        }
+    }
+
+    /// Turbulent dispersion of the integrated drops over `dt` (s), after their mean step in
+    /// `air`: each drop's seen fluctuation u′ advances by the Langevin model of its cell's
+    /// eddies (`waterfall_droplet::dispersion`, crossing trajectories, Thomson's well-mixed
+    /// drift) and the drop relaxes toward it at its linearised drag rate:
+    /// `Δv = (1 − e^{−k dt}) u′`, `Δx = (dt − (1 − e^{−k dt})/k) u′`. Outside the grid u′ = 0.
+    pub fn disperse<A: AirField<f64>>(&mut self, turb: &mut Turbulence<'_>, air: &A, dt: f64) {
+        let n = self.drops.len();
+        for i in 0..n {
+            let x = self.drops.positions()[i];
+            let v = self.drops.velocities()[i];
+            let d = self.drops.diameters()[i];
+            let u = air.velocity(&x);
+            let rho = air.density(&x).unwrap_or(self.model.air().density());
+            let seen = advance_seen(turb, &x, self.seen[i], &(u - v), dt);
+            self.seen[i] = Some(seen);
+            if seen == Vector3::zeros() {
+                continue;
+            }
+            let rate = self.drag_rate(d, &v, &u, rho);
+            let (dv, dx) = waterfall_droplet::drag_response(&seen, rate, dt);
+            self.drops.velocities_mut()[i] += dv;
+            self.drops.positions_mut()[i] += dx;
+        }
     }
 
     /// B3 with `cloud.coupling = "two-way"` ([`crate::air_coupling`]): tracers move as in
@@ -384,6 +469,7 @@ impl SprayPhase {
         coupling: &mut AirCoupling,
         fluid: &mut StableFluids,
         dt: f64,
+        mut turbulence: Option<Turbulence<'_>>,
     ) -> Result<(), DropletError> {
         {
             let air = CloudAir { fluid };
@@ -400,13 +486,7 @@ impl SprayPhase {
                 };
                 let u = air.velocity(x);
                 let g = self.model.reduced_gravity(rho);
-                let w = u - v;
-                let rate = if w.norm_squared() > 1e-24 {
-                    ((self.model.acceleration(ds[i], v, &u, rho) - g).dot(&w) / w.norm_squared())
-                        .max(0.0)
-                } else {
-                    1.0 / self.model.stokes_relaxation_time(ds[i])
-                };
+                let rate = self.drag_rate(ds[i], v, &u, rho);
                 coupling.states.push(ParcelState {
                     position: *x,
                     velocity: *v,
@@ -415,22 +495,30 @@ impl SprayPhase {
                     gravity: g,
                 });
             }
-            for t in &mut self.tracers {
-                let u = air.velocity(&t.position);
-                t.velocity = u - Vector3::new(0.0, 0.0, t.settling);
-                t.position += t.velocity * dt;
-            }
+        }
+        {
+            let air = CloudAir { fluid };
+            let tracer_turb = turbulence.as_mut().map(|t| Turbulence {
+                eddies: t.eddies,
+                rng: &mut *t.rng,
+            });
+            self.move_tracers(&air, dt, tracer_turb);
         }
         coupling.predict(fluid, dt);
-        self.drops.step(
-            &StarAir {
-                exchange: coupling.exchange(),
-                fluid,
-            },
-            dt,
-        )?;
+        let star = StarAir {
+            exchange: coupling.exchange(),
+            fluid,
+        };
+        self.drops.step(&star, dt)?;
         let moved = self.drops.velocities().to_vec();
         coupling.finish(fluid, &moved, dt);
+        // The response to the seen eddies is exchanged with the unresolved eddies (zero on
+        // average), not with the resolved air: returned to the grid, the heavy curtain's
+        // fluctuating impulses (tonnes of water against ~2 kg of air per cell) fed the strain
+        // that sets the eddies and the air diverged (to 2·10⁴ m/s in the default scene).
+        if let Some(t) = turbulence.as_mut() {
+            self.disperse(t, &CloudAir { fluid }, dt);
+        }
         Ok(())
     }
 
@@ -486,9 +574,11 @@ impl SprayPhase {
             });
         }
         let mut kept_meta = Vec::with_capacity(meta.len() - fates.len());
+        let mut kept_seen = Vec::with_capacity(meta.len() - fates.len());
         for (i, m) in meta.iter().enumerate() {
             if !gone[i] {
                 kept_meta.push(*m);
+                kept_seen.push(self.seen[i]);
             }
         }
         let mut kept = Vec::with_capacity(self.tracers.len());
@@ -506,6 +596,7 @@ impl SprayPhase {
             }
         }
         self.meta = kept_meta;
+        self.seen = kept_seen;
         self.tracers = kept;
         applied
     }
@@ -549,5 +640,114 @@ impl SprayPhase {
             v.ages.push(now - t.meta.birth);
         }
         v
+    }
+}
+
+/// Advances a parcel's seen fluctuation `u` (m/s) at `x` (m), slipping at `slip` (m/s, air
+/// minus parcel), over `dt` (s): three standard normal draws from the step's stream, the
+/// Langevin update of its cell's eddies with Thomson's drift; for a parcel that has none yet
+/// (`None`: just made), a draw from the stationary distribution (a drop born into turbulent
+/// air sees its eddies at once); zero outside the grid.
+fn advance_seen(
+    turb: &mut Turbulence<'_>,
+    x: &Vector3<f64>,
+    u: Option<Vector3<f64>>,
+    slip: &Vector3<f64>,
+    dt: f64,
+) -> Vector3<f64> {
+    let Some((eddies, grad)) = turb.eddies.at(x) else {
+        return Vector3::zeros();
+    };
+    if eddies.sigma.is_nan() || eddies.sigma <= 0.0 {
+        return Vector3::zeros();
+    }
+    let xi = Vector3::new(turb.rng.normal(), turb.rng.normal(), turb.rng.normal());
+    let Some(u) = u else {
+        return xi * eddies.sigma;
+    };
+    let drift = well_mixed_drift(&u, eddies.sigma * eddies.sigma, &grad);
+    eddies.advance(&u, slip, dt, &xi, &drift)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use waterfall_droplet::dispersion::mean_square_displacement;
+    use waterfall_stable_fluids::{FluidConfig, GridSpec};
+
+    /// Drops of 50 µm (Stokes relaxation time 7.6 ms) released at one point in air sheared
+    /// uniformly along x (u = γ (z − 4 m), at rest at the release height) spread across the shear (y) as the closed form of
+    /// `waterfall_droplet::dispersion` says for the eddies of that shear: the coupling's
+    /// sub-grid energy, Langevin step and drag response together. Without turbulence they do
+    /// not spread at all.
+    #[test]
+    fn drops_in_a_uniform_shear_spread_as_the_langevin_closed_form() {
+        let (n, h, gamma) = (16usize, 0.5, 2.0);
+        let grid = GridSpec::new([n, n, n], h, Vector3::zeros()).unwrap();
+        let mut fluid = StableFluids::new(FluidConfig::new(grid.clone())).unwrap();
+        fluid.edit_velocity(|[u, _, _]| {
+            for k in 0..n {
+                for j in 0..n {
+                    for i in 0..=n {
+                        u[i + (n + 1) * (j + n * k)] = gamma * ((k as f64 + 0.5) * h - 4.0);
+                    }
+                }
+            }
+        });
+        let mut eddies = Subgrid::new(&grid);
+        eddies.update(fluid.velocity());
+        let centre = Vector3::new(4.0, 4.0, 4.0);
+        let (e, _) = eddies.at(&centre).unwrap();
+        let scene = Scene::default_scene();
+        let (dt, steps, count) = (0.02, 50, 4000);
+        let run = |turbulent: bool| -> f64 {
+            let mut spray = SprayPhase::new(&scene).unwrap();
+            spray.suspended_below = 0.0;
+            let parcels: Vec<Parcel> = (0..count)
+                .map(|_| Parcel {
+                    position: centre,
+                    velocity: Vector3::zeros(),
+                    diameter: 5e-5,
+                    mass: 1e-9,
+                })
+                .collect();
+            spray.spawn(&parcels, 0.0).unwrap();
+            let mut rng = SplitMix64::new(7);
+            for _ in 0..steps {
+                let turb = if turbulent {
+                    Some(Turbulence {
+                        eddies: &eddies,
+                        rng: &mut rng,
+                    })
+                } else {
+                    None
+                };
+                spray.step(&CloudAir { fluid: &fluid }, dt, turb).unwrap();
+            }
+            let ys: Vec<f64> = spray.drops.positions().iter().map(|x| x.y).collect();
+            let mean = ys.iter().sum::<f64>() / ys.len() as f64;
+            ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / ys.len() as f64
+        };
+        let tau = spray_tau(&scene, 5e-5);
+        let t = dt * steps as f64;
+        // The settling speed (0.07 m/s) shortens the seen time scale across it (Csanady).
+        let (_, t_perp) = e.seen_time_scales(0.07);
+        let expected = mean_square_displacement(e.sigma, t_perp, tau, t);
+        let measured = run(true);
+        // Sampling error of a variance over 4000 drops: √(2/4000) = 2.2 %; 4σ plus 3 % for dt.
+        assert!(
+            (measured / expected - 1.0).abs() < 0.12,
+            "<Y²> {measured} m² against {expected} m² (σ {} m/s, T⊥ {t_perp} s)",
+            e.sigma
+        );
+        assert!(expected > 1e-3, "the test spreads by {expected} m² only");
+        assert!(run(false) < 1e-20);
+    }
+
+    fn spray_tau(scene: &Scene, d: f64) -> f64 {
+        SprayPhase::new(scene)
+            .unwrap()
+            .model
+            .stokes_relaxation_time(d)
     }
 }

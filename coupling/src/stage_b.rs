@@ -26,15 +26,20 @@ use crate::error::CouplingError;
 use crate::event::{Cause, Class, Event, StepTotals};
 use crate::impacts::ImpactTally;
 use crate::ledger::Ledger;
+use crate::rng::SplitMix64;
 use crate::scene::{CloudCoupling, ImpactClasses, Scene, SprayMethod};
 use crate::source::StepGroups;
 use crate::splash::{spray_mass, wall_rule};
-use crate::spray::{Fate, Origin, Removed, SprayPhase};
+use crate::spray::{Fate, Origin, Removed, SprayPhase, Turbulence};
+use crate::subgrid::Subgrid;
 use crate::warning::{Warning, Watch, scene_warnings};
 
 /// Largest relative residual of the water-mass ledger a stage-B step may leave
 /// (dimensionless): above it, or with a non-finite line, the run stops.
 pub const LEDGER_TOLERANCE: f64 = 1e-9;
+
+/// Kind of the random stream of a step's sub-grid fluctuations ([`SplitMix64::for_event`]).
+const SUBGRID_KIND: u64 = 0x5347_5344; // "SGSD"
 
 /// What one stage-B step did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,6 +76,7 @@ pub struct StageB {
     two_way: Option<AirCoupling>,
     suspended: Vec<crate::splash::Parcel>,
     mist_at_birth: f64,
+    subgrid: Option<Subgrid>,
 }
 
 impl std::fmt::Debug for StageB {
@@ -92,6 +98,7 @@ impl StageB {
         let spray = SprayPhase::new(scene)?;
         let curtain = SprayPhase::curtain(scene)?;
         let cloud = Cloud::new(scene)?;
+        let cloud_grid = cloud.fluid().grid().clone();
         let two_way = match scene.cloud.coupling {
             CloudCoupling::OneWay => None,
             CloudCoupling::TwoWay | CloudCoupling::TwoWayDrops => {
@@ -117,6 +124,10 @@ impl StageB {
             two_way,
             suspended: Vec::new(),
             mist_at_birth: 0.0,
+            subgrid: scene
+                .cloud
+                .subgrid_dispersion
+                .then(|| Subgrid::new(&cloud_grid)),
         })
     }
 
@@ -400,17 +411,42 @@ impl StageB {
         // B3: drops and curtain parcels move in the air of the cloud (the velocity of the last
         // step, B6); with two-way coupling they push it back (air_coupling.rs), the spray
         // first, then the curtain (operator splitting; each exchange conserves momentum).
+        // With `cloud.subgrid_dispersion` they also see the eddies the grid does not resolve,
+        // estimated from the air of the last step (subgrid.rs).
+        if let Some(sub) = &mut self.subgrid {
+            sub.update(self.cloud.fluid().velocity());
+        }
+        let mut rng = SplitMix64::for_event(self.scene.seed, self.steps, SUBGRID_KIND);
+        let sub = self.subgrid.as_ref();
         match &mut self.two_way {
             None => {
-                self.spray.step(&self.cloud.air(), dt)?;
-                self.curtain.step(&self.cloud.air(), dt)?;
+                let turb = sub.map(|e| Turbulence {
+                    eddies: e,
+                    rng: &mut rng,
+                });
+                self.spray.step(&self.cloud.air(), dt, turb)?;
+                let turb = sub.map(|e| Turbulence {
+                    eddies: e,
+                    rng: &mut rng,
+                });
+                self.curtain.step(&self.cloud.air(), dt, turb)?;
             }
             Some(c) => {
-                self.spray.step_two_way(c, self.cloud.fluid_mut(), dt)?;
+                let turb = sub.map(|e| Turbulence {
+                    eddies: e,
+                    rng: &mut rng,
+                });
+                self.spray
+                    .step_two_way(c, self.cloud.fluid_mut(), dt, turb)?;
+                let turb = sub.map(|e| Turbulence {
+                    eddies: e,
+                    rng: &mut rng,
+                });
                 if self.scene.cloud.coupling == CloudCoupling::TwoWay {
-                    self.curtain.step_two_way(c, self.cloud.fluid_mut(), dt)?;
+                    self.curtain
+                        .step_two_way(c, self.cloud.fluid_mut(), dt, turb)?;
                 } else {
-                    self.curtain.step(&self.cloud.air(), dt)?;
+                    self.curtain.step(&self.cloud.air(), dt, turb)?;
                 }
             }
         }

@@ -93,6 +93,7 @@ pub use nalgebra;
 
 mod air;
 mod beard1976;
+pub mod dispersion;
 pub mod drag;
 pub mod equations;
 mod error;
@@ -109,6 +110,7 @@ mod table;
 
 pub use air::{Air, AirField, AirFns, ArrayAir, Liquid, StillAir, UniformWind};
 pub use beard1976::beard_1976_terminal_velocity;
+pub use dispersion::{Eddies, drag_response};
 pub use drag::{
     CliftGauvin, ConstantCr, DeformedDrop, Drag, DragLaw, DragScales, Morrison, MorrisonTable,
     SchillerNaumann, Stokes,

@@ -363,6 +363,13 @@ pub struct CloudScene {
     /// `false`: every drop is tracked until its lifetime ends (B4). Unused with `mist = false`.
     #[serde(default = "default_mist")]
     pub mist_at_birth: bool,
+    /// Spray and curtain parcels see the air's unresolved eddies (issue 11 item 3, issue 12):
+    /// a Langevin fluctuation of the air velocity with the sub-grid energy of the resolved
+    /// strain rate (Smagorinsky–Yoshizawa), which spreads the curtain's fragments and keeps fine
+    /// spray aloft ([`crate::subgrid`], docs/stream.md). `false`: the parcels feel the grid's
+    /// interpolated air only (session 6).
+    #[serde(default = "default_mist")]
+    pub subgrid_dispersion: bool,
 }
 
 /// `cloud.mist` when a scene is read without the default scene (see [`CloudScene::mist`]).

@@ -145,7 +145,7 @@ fn exchange_step_conserves_drop_plus_air_momentum_up_to_gravity_and_walls() {
         let p0 = momentum(&spray, &cloud, &ex);
         let w0 = ex.wall_momentum();
         spray
-            .step_two_way(&mut ex, cloud.fluid_mut(), dt)
+            .step_two_way(&mut ex, cloud.fluid_mut(), dt, None)
             .expect("step");
         let gravity: Vector3<f64> = ex.states().iter().map(|s| s.gravity * (s.mass * dt)).sum();
         assert!(ex.states().iter().all(|s| s.mass > 0.0), "all drops inside");
