@@ -258,6 +258,88 @@ pub fn first_empty_band(
         .map(|k| bottom + k as f64 * w)
 }
 
+/// The curtain's extent in one band of height (the measures of `summary.toml`'s
+/// `curtain_width_*` and docs/stream.md §10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandExtent {
+    /// Lower edge of the band (m).
+    pub bottom: f64,
+    /// Parcels in the band.
+    pub parcels: usize,
+    /// Their mass (kg).
+    pub mass: f64,
+    /// Width across the fall (m): the 1st to the 99th percentile of x, weighted by mass.
+    pub across: f64,
+    /// Depth away from the cliff (m): the 1st to the 99th percentile of y, weighted by mass.
+    pub depth: f64,
+}
+
+/// The mass-weighted `q`-quantile (q in [0, 1]) of `v` (value, weight) pairs, sorted here;
+/// linear between the midpoints of the cumulative weights. `None` if the weights sum to 0.
+pub fn weighted_quantile(v: &mut [(f64, f64)], q: f64) -> Option<f64> {
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = v.iter().map(|p| p.1).sum();
+    if total.is_nan() || total <= 0.0 {
+        return None;
+    }
+    let mut acc = 0.0;
+    let mut prev: Option<(f64, f64)> = None;
+    for &(x, w) in v.iter() {
+        let mid = (acc + 0.5 * w) / total;
+        acc += w;
+        if mid >= q {
+            return Some(match prev {
+                Some((px, pm)) if mid > pm => px + (x - px) * (q - pm) / (mid - pm),
+                _ => x,
+            });
+        }
+        prev = Some((x, mid));
+    }
+    prev.map(|p| p.0)
+}
+
+/// The extent of the water at `positions` (m) of `masses` (kg) in bands of `band` (m) from
+/// `bottom` up to `top` (m); bands with fewer than `min_parcels` parcels are left out.
+pub fn band_extents(
+    positions: &[Vector3<f64>],
+    masses: &[f64],
+    bottom: f64,
+    top: f64,
+    band: f64,
+    min_parcels: usize,
+) -> Vec<BandExtent> {
+    let n = ((top - bottom) / band).ceil().max(0.0) as usize;
+    let mut xs: Vec<Vec<(f64, f64)>> = vec![Vec::new(); n];
+    let mut ys: Vec<Vec<(f64, f64)>> = vec![Vec::new(); n];
+    for (p, &m) in positions.iter().zip(masses) {
+        let k = ((p.z - bottom) / band).floor();
+        if k >= 0.0 && (k as usize) < n && m > 0.0 {
+            xs[k as usize].push((p.x, m));
+            ys[k as usize].push((p.y, m));
+        }
+    }
+    let mut out = Vec::new();
+    for k in 0..n {
+        if xs[k].len() < min_parcels.max(1) {
+            continue;
+        }
+        let mass = xs[k].iter().map(|p| p.1).sum();
+        let spread = |v: &mut Vec<(f64, f64)>| {
+            let lo = weighted_quantile(v, 0.01).unwrap_or(0.0);
+            let hi = weighted_quantile(v, 0.99).unwrap_or(0.0);
+            hi - lo
+        };
+        out.push(BandExtent {
+            bottom: bottom + k as f64 * band,
+            parcels: xs[k].len(),
+            mass,
+            across: spread(&mut xs[k]),
+            depth: spread(&mut ys[k]),
+        });
+    }
+    out
+}
+
 /// The turbulent half-spread ξ (m) of a free-falling jet at a fall `fall` (m) below its
 /// issuance (Ervine, Falvey & Withers 1997, J. Hydraul. Res.; SECONDARY, as given in
 /// `coupling/data/nappe_spread_and_issuance_turbulence.csv`):
@@ -278,6 +360,33 @@ pub fn efw_half_spread(tu: f64, v_i: f64, g: f64, fall: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn band_extents_measure_a_uniform_sheet_and_skip_thin_bands() {
+        // 1,000 parcels evenly across x in [−3, 3], y in [0, 1], z in [0, 10): one band; the
+        // 1–99 % width of a uniform spread is 0.98 of it.
+        let mut pos = Vec::new();
+        for i in 0..1000 {
+            let f = (i as f64 + 0.5) / 1000.0;
+            pos.push(Vector3::new(
+                -3.0 + 6.0 * f,
+                f,
+                10.0 * ((i * 7) % 1000) as f64 / 1000.0,
+            ));
+        }
+        pos.push(Vector3::new(50.0, 0.0, 15.0)); // alone in the second band
+        let m = vec![2.0; pos.len()];
+        let b = band_extents(&pos, &m, 0.0, 20.0, 10.0, 20);
+        assert_eq!(b.len(), 1);
+        assert_eq!(b[0].parcels, 1000);
+        assert!((b[0].mass - 2000.0).abs() < 1e-9);
+        assert!((b[0].across - 0.98 * 6.0).abs() < 0.01, "{}", b[0].across);
+        assert!((b[0].depth - 0.98).abs() < 0.01, "{}", b[0].depth);
+        // Weighted: one heavy point sets the quantile.
+        let mut v = vec![(0.0, 1.0), (1.0, 98.0), (2.0, 1.0)];
+        assert_eq!(weighted_quantile(&mut v, 0.5), Some(1.0));
+        assert_eq!(weighted_quantile(&mut [(1.0, 0.0)], 0.5), None);
+    }
     use crate::scene::LipModel;
     use crate::stage_a::StageA;
 

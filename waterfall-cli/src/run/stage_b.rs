@@ -212,6 +212,19 @@ pub fn stage_b(
             .map(|p| f(&p))
             .fold(0.0, f64::max)
     };
+    let view = b.curtain();
+    let zb = scene.basin.surface_height;
+    let top = view.positions.iter().map(|p| p.z).fold(zb, f64::max);
+    let bands = waterfall_coupling::curtain::band_extents(
+        &view.positions,
+        &view.masses,
+        zb,
+        top + 1e-9,
+        10.0,
+        20,
+    );
+    let foot = bands.first().filter(|e| e.bottom <= zb + 1e-9);
+    let head = bands.last();
     let summary = StageBSummary {
         wall_seconds: start.elapsed().as_secs_f64(),
         simulated_seconds: b.time(),
@@ -242,6 +255,10 @@ pub fn stage_b(
         cloud_top_max_m: over(|p| p.top),
         peak_air_speed_m_s: over(|p| p.peak_air_speed),
         plunge_air_speed_m_s: over(|p| p.plunge_air_speed),
+        curtain_width_foot_m: foot.map_or(0.0, |e| e.across),
+        curtain_width_head_m: head.map_or(0.0, |e| e.across),
+        curtain_depth_foot_m: foot.map_or(0.0, |e| e.depth),
+        curtain_depth_head_m: head.map_or(0.0, |e| e.depth),
         final_ledger: l.csv_row(),
     };
     if ending == Ending::Finished {

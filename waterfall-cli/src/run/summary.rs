@@ -115,6 +115,20 @@ pub struct StageBSummary {
     /// Largest air speed in the plunge zone (10 m above the basin) over the frames (m/s).
     #[serde(default)]
     pub plunge_air_speed_m_s: f64,
+    /// Width of the curtain across the fall at the end (m; 1st–99th percentile of x weighted
+    /// by mass) in the lowest 10 m above the basin (docs/stream.md §10).
+    #[serde(default)]
+    pub curtain_width_foot_m: f64,
+    /// The same in the highest 10 m band of curtain parcels (below the hand-over).
+    #[serde(default)]
+    pub curtain_width_head_m: f64,
+    /// Depth of the curtain away from the cliff at the end (m; 1st–99th percentile of y) in the
+    /// lowest 10 m above the basin.
+    #[serde(default)]
+    pub curtain_depth_foot_m: f64,
+    /// The same in the highest 10 m band of curtain parcels.
+    #[serde(default)]
+    pub curtain_depth_head_m: f64,
     /// The final ledger row (CSV, see `ledger.csv`'s header).
     pub final_ledger: String,
 }
