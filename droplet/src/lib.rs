@@ -102,6 +102,7 @@ mod model;
 mod phi;
 mod real;
 mod sample;
+mod slip;
 mod solve;
 mod spray;
 mod stepping;

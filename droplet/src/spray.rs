@@ -11,6 +11,7 @@ use crate::integrator::Integrator;
 use crate::model::Model;
 use crate::real::{Real, to_f64};
 use crate::sample::Consts;
+use crate::slip::{SlipTable, for_step};
 use crate::stepping::{BLOCK, Scratch, step_slices};
 
 /// The field named by the error for a bad parcel weight.
@@ -352,8 +353,10 @@ impl<T: Real> Spray<T> {
         positive("time step (s)", to_f64(dt))?;
         let c = Consts::new(&self.model, dt);
         let integ = self.integrator;
+        let slip = for_step(&self.model, integ, &c);
+        let slip = slip.as_deref();
         let (pos, vel, diam) = (&mut self.positions, &mut self.velocities, &self.diameters);
-        dispatch!(self.model.law(), law => run(integ, law, &c, air, pos, vel, diam))?;
+        dispatch!(self.model.law(), law => run(integ, law, &c, air, pos, vel, diam, slip))?;
         self.time += to_f64(dt);
         Ok(self.drain_expired_into(expired))
     }
@@ -375,10 +378,12 @@ impl<T: Real> Spray<T> {
         positive("time step (s)", to_f64(dt))?;
         let c = Consts::new(&self.model, dt);
         let integ = self.integrator;
+        let slip = for_step(&self.model, integ, &c);
+        let slip = slip.as_deref();
         exchange.resize(self.len());
         let (pos, vel, diam) = (&mut self.positions, &mut self.velocities, &self.diameters);
         let (dv, k) = (&mut exchange.dv, &mut exchange.k);
-        dispatch!(self.model.law(), law => run_exchange(integ, law, &c, air, pos, vel, diam, dv, k))?;
+        dispatch!(self.model.law(), law => run_exchange(integ, law, &c, air, pos, vel, diam, dv, k, slip))?;
         let (w, d, model) = (&self.weights, &self.diameters, &self.model);
         exchange.finish(|i| w[i] * model.mass(d[i]));
         self.time += to_f64(dt);
@@ -461,7 +466,9 @@ impl<T: Real> Spray<T> {
 }
 
 /// The parallel loop, specialised for one drag law and one integrator: fixed chunks of
-/// [`CHUNK`] drops per rayon task, each stepped block by block with its own scratch.
+/// [`CHUNK`] drops per rayon task, each stepped block by block with its own scratch; `slip`
+/// is the step's [`SlipTable`], if it has one.
+#[allow(clippy::too_many_arguments)]
 fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     integ: Integrator,
     law: &L,
@@ -470,6 +477,7 @@ fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     pos: &mut [Vector3<T>],
     vel: &mut [Vector3<T>],
     diam: &[T],
+    slip: Option<&SlipTable>,
 ) -> Result<(), DropletError> {
     let arch = pulp::Arch::new();
     pos.par_chunks_mut(CHUNK)
@@ -484,6 +492,7 @@ fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
                 xs,
                 vs,
                 ds,
+                slip,
             })
         })
 }
@@ -496,6 +505,7 @@ struct StepOp<'a, T: Real, L: ?Sized, A> {
     xs: &'a mut [Vector3<T>],
     vs: &'a mut [Vector3<T>],
     ds: &'a [T],
+    slip: Option<&'a SlipTable>,
 }
 
 impl<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>> pulp::WithSimd for StepOp<'_, T, L, A> {
@@ -515,6 +525,7 @@ impl<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>> pulp::WithSimd for StepOp<
             self.ds,
             &mut s,
             &mut (),
+            self.slip,
         )
     }
 }
@@ -531,6 +542,7 @@ fn run_exchange<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     diam: &[T],
     dv: &mut [Vector3<T>],
     k: &mut [T],
+    slip: Option<&SlipTable>,
 ) -> Result<(), DropletError> {
     pos.par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
@@ -548,6 +560,7 @@ fn run_exchange<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
                 ds,
                 &mut s,
                 &mut Slices { dv, k },
+                slip,
             )
         })
 }

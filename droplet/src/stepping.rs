@@ -26,8 +26,10 @@ use crate::integrator::{
     em_update, explicit_euler, implicit_euler,
 };
 use crate::model::Model;
-use crate::real::{Real, to_f64};
+use crate::phi::phi12_fast;
+use crate::real::{Real, lit, to_f64};
 use crate::sample::{AirLanes, AirSample, Consts, Vec3Lanes, get, get4, set, set4};
+use crate::slip::{SlipTable, below_cap, for_step};
 use crate::solve::NewtonState;
 
 /// Lanes per block in the parallel loop (a block's scratch stays in the L1 cache).
@@ -85,6 +87,7 @@ pub(crate) fn step_slices<
     diam: &[T],
     s: &mut Scratch<T, N>,
     sink: &mut S,
+    slip: Option<&SlipTable>,
 ) -> Result<(), DropletError> {
     for (b, ((xs, vs), ds)) in pos
         .chunks_mut(N)
@@ -95,9 +98,9 @@ pub(crate) fn step_slices<
         let n = load(s, xs, vs, ds);
         let (xs, vs) = (&mut xs[..n], &mut vs[..n]);
         let done = if air.is_uniform() {
-            uniform_block(integ, law, c, air, s, xs, vs, sink, b * N)
+            uniform_block(integ, law, c, air, s, xs, vs, sink, b * N, slip)
         } else {
-            split_block(integ, law, c, air, s, xs, vs, sink, b * N)
+            split_block(integ, law, c, air, s, xs, vs, sink, b * N, slip)
         };
         if let Err((m, e)) = done {
             restore(s, xs, vs, m);
@@ -160,6 +163,7 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, co
     vs: &mut [Vector3<T>],
     sink: &mut S,
     base: usize,
+    slip: Option<&SlipTable>,
 ) -> Result<(), (usize, DropletError)> {
     let n = xs.len().min(vs.len()).min(N);
     if n == 0 {
@@ -179,8 +183,12 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, co
         }),
         Integrator::ExponentialMidpoint => {
             // Three loops, as in the general case: one loop would not fit the SSE2 registers.
-            predict(law, c, s, n, |_, _| a);
-            rate(law, c, s, n, |_, _| a);
+            match predict(law, c, s, n, |_, _| a, slip) {
+                // In uniform air the midpoint's slip is the predictor's: its rate is the
+                // table's α C*.
+                Some((k, ok)) => rate_from_table(law, c, s, n, |_, _| a, &k, &ok),
+                None => rate(law, c, s, n, |_, _| a),
+            }
             let mut ok = true;
             for i in 0..n {
                 let (x, v) = (get(&s.x, i), get(&s.v, i));
@@ -248,6 +256,7 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, cons
     vs: &mut [Vector3<T>],
     sink: &mut S,
     base: usize,
+    slip: Option<&SlipTable>,
 ) -> Result<(), (usize, DropletError)> {
     let n = xs.len().min(vs.len()).min(N);
     let ok0 = s.a0.sample(c, air, &s.x, n);
@@ -271,7 +280,7 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, cons
             }
         }
         Integrator::ExponentialMidpoint => {
-            predict(law, c, s, n, |s, i| s.a0.get(i));
+            predict(law, c, s, n, |s, i| s.a0.get(i), slip);
             if !ok0 {
                 // A drop-by-drop loop never samples the air at a refused drop's midpoint.
                 for i in 0..n {
@@ -318,17 +327,27 @@ const LANE_ITERATIONS: usize = 2;
 /// and the lanes' dependency chains overlap) — and the lanes it left unconverged are solved
 /// again by the scalar iteration. A converged lane has the bits of the scalar solve (the same
 /// [`NewtonState`] steps), so the result is that of [`em_predict`] either way.
+///
+/// With a [`SlipTable`] (the law of [`crate::Drag::spray_default`]), the half step's slip ratio
+/// is looked up instead, 1/(1 + h α C*), for every lane the table covers; the others take the
+/// path above. Returns then, per lane, the table's α C* (1/s) and whether the lane used it.
 #[inline(always)]
+#[allow(clippy::type_complexity)]
 fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     law: &L,
     c: &Consts<T>,
     s: &mut Scratch<T, N>,
     n: usize,
     air: F,
-) where
+    slip: Option<&SlipTable>,
+) -> Option<([T; N], [bool; N])>
+where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
 {
     let n = n.min(N);
+    if let Some(t) = slip {
+        return Some(predict_from_table(law, c, s, n, air, t));
+    }
     if !law.lane_newton() {
         for i in 0..n {
             let d = s.d[i];
@@ -339,7 +358,7 @@ fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
             set(&mut s.xm, i, xm);
             set(&mut s.vm, i, vm);
         }
-        return;
+        return None;
     }
     let z = [T::zero(); N];
     let (mut b, mut inv) = ([z; 3], z);
@@ -404,6 +423,107 @@ fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
             }
         }
     }
+    None
+}
+
+/// [`predict`] with the table `t`: one loop over the lanes, each a lookup of C* at (D, |b|)
+/// (no branch), then the lanes outside the table (D or |b| out of its range, the deformation's
+/// cap reachable, or a local air density that is not the background's) solved by
+/// [`em_predict`] as without a table.
+#[inline(always)]
+fn predict_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
+    law: &L,
+    c: &Consts<T>,
+    s: &mut Scratch<T, N>,
+    n: usize,
+    air: F,
+    t: &SlipTable,
+) -> ([T; N], [bool; N])
+where
+    F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
+{
+    let n = n.min(N);
+    let cells = t.cells();
+    let h = c.dt * lit(0.5);
+    let z = [T::zero(); N];
+    let (mut b, mut inv, mut alpha) = ([z; 3], z, z);
+    let (mut cell, mut u, mut v) = ([0u32; N], [0f64; N], [0f64; N]);
+    let mut ok = [false; N];
+    // Three loops: the slip and the cell (integer and float arithmetic on the lanes), the
+    // lookup (16 gathers a lane), the midpoint.
+    for i in 0..n {
+        let d = s.d[i];
+        let inv_d = T::one() / d;
+        let a = air(s, i);
+        let (bi, r, sc) = em_slip(c, get(&s.v, i), d, inv_d, &a);
+        let (k, ui, vi, inside) = SlipTable::locate(to_f64(d), to_f64(r));
+        ok[i] = inside
+            & below_cap(to_f64(sc.beta * r), to_f64(sc.we_per_re2))
+            & (a.bs == c.cb)
+            & (a.w == c.cw_bg);
+        set(&mut b, i, bi);
+        (inv[i], alpha[i]) = (inv_d, sc.alpha);
+        (cell[i], u[i], v[i]) = (k, ui, vi);
+    }
+    let mut cs = [0f64; N];
+    for i in 0..n {
+        cs[i] = SlipTable::interpolate(cells, cell[i], u[i], v[i]);
+    }
+    let mut k = z;
+    for i in 0..n {
+        let ki = alpha[i] * lit::<T>(cs[i]);
+        let (xm, vm) = em_finish(
+            c,
+            get(&s.x, i),
+            get(&b, i),
+            T::one() / (T::one() + h * ki),
+            &air(s, i),
+        );
+        set(&mut s.xm, i, xm);
+        set(&mut s.vm, i, vm);
+        k[i] = ki;
+    }
+    s.inv_d = inv;
+    for i in 0..n {
+        if !ok[i] {
+            let (x, v) = (get(&s.x, i), get(&s.v, i));
+            let (xm, vm) = em_predict(law, c, x, v, s.d[i], s.inv_d[i], &air(s, i));
+            set(&mut s.xm, i, xm);
+            set(&mut s.vm, i, vm);
+        }
+    }
+    (k, ok)
+}
+
+/// [`rate`] in uniform air after [`predict_from_table`]: the lanes that used the table take its
+/// drag rate `k` (the midpoint's slip is the predictor's s, and α C(β s) = α C*), the others
+/// [`em_rate`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rate_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
+    law: &L,
+    c: &Consts<T>,
+    s: &mut Scratch<T, N>,
+    n: usize,
+    air: F,
+    k: &[T; N],
+    ok: &[bool; N],
+) where
+    F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
+{
+    let n = n.min(N);
+    let mut f = [[T::zero(); N]; 4];
+    for i in 0..n {
+        let (e, p1, p2) = phi12_fast(k[i] * c.dt);
+        set4(&mut f, i, [k[i], e, p1, p2]);
+    }
+    for i in 0..n {
+        if !ok[i] {
+            let fi = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &air(s, i));
+            set4(&mut f, i, fi);
+        }
+    }
+    s.f = f;
 }
 
 /// The exponential midpoint's drag rate and exponential factors ([`em_rate`]) for lanes
@@ -499,13 +619,15 @@ impl Integrator {
         positive("time step (s)", to_f64(dt))?;
         let c = Consts::new(model, dt);
         let integ = *self;
+        let slip = for_step(model, integ, &c);
+        let slip = slip.as_deref();
         let mut s = Scratch::<T, 1>::new();
         let (x, v, d) = (
             std::slice::from_mut(x),
             std::slice::from_mut(v),
             std::slice::from_ref(&d),
         );
-        dispatch!(model.law(), law => step_slices(integ, law, &c, air, x, v, d, &mut s, &mut ()))
+        dispatch!(model.law(), law => step_slices(integ, law, &c, air, x, v, d, &mut s, &mut (), slip))
     }
 
     /// [`Integrator::step`] on plain arrays: position `x` (m) and velocity `v` (m/s).

@@ -130,7 +130,12 @@ fn many_drops(law: Drag<f64>, n: usize) -> Spray<f64> {
 fn lane_newton_gives_the_bits_of_the_scalar_solve() {
     let wind = |x: &Vector3<f64>| Vector3::new((3.0 * x.y).sin() * 5.0, x.x * 2.0, -x.z);
     for dt in [1e-4, 1e-3, 1e-2, 0.1, 1.0] {
-        let mut a = drops(Drag::spray_default());
+        // `Drag::spray_default` itself now looks the half step up in a table (see
+        // `slip_table_*` below); the lane-wise Newton solve runs for the same law given as a
+        // `Custom` one.
+        let mut a = drops(Drag::Custom(Arc::new(DeformedDrop::new(
+            MorrisonTable::new(),
+        ))));
         let mut b = drops(Drag::Custom(Arc::new(Scalar(DeformedDrop::new(
             MorrisonTable::new(),
         )))));
@@ -150,7 +155,10 @@ fn lane_newton_gives_the_bits_of_the_scalar_solve() {
 
 /// `Drag::spray_default` (deformed tabulated Morrison) against the exact deformed Morrison
 /// law: terminal velocities of 0.05–6 mm drops within 10⁻⁹ relative, and 200 steps of 1 ms of
-/// the drops above within 10⁻⁸ relative in velocity.
+/// the drops above within 10⁻⁵ relative in velocity — the stated bound of the table of the
+/// exponential midpoint's half step (`slip::SlipTable::MAX_RELATIVE_ERROR`, 10⁻⁵ on C* and the
+/// drag rate; measured here 4.1·10⁻⁶). Before that table (the Newton solve on the tabulated law)
+/// this was < 10⁻⁸.
 #[test]
 fn spray_default_tracks_the_exact_deformed_morrison_law() {
     let (fast, exact) = (
@@ -180,7 +188,7 @@ fn spray_default_tracks_the_exact_deformed_morrison_law() {
         .map(|(x, y)| (x - y).norm() / y.norm())
         .fold(0.0, f64::max);
     println!("spray_default vs exact deformed Morrison after 200 steps: {worst:e}");
-    assert!(worst < 1e-8, "{worst:e}");
+    assert!(worst < 1e-5, "{worst:e}");
 }
 
 /// 60,000 drops (15 chunks of 4,096, so the work is split among threads) stepped with 1, 2 and
@@ -215,5 +223,47 @@ fn results_are_bit_identical_across_thread_counts() {
         let other = run(threads);
         assert!(one.0 == other.0 && one.1 == other.1, "{threads} threads");
         assert_eq!(one.2, other.2, "{threads} threads: exchange");
+    }
+}
+
+/// Where `Drag::spray_default`'s step cannot use the table of the half step (a drop of 9 mm,
+/// beyond its 7.8 mm; a drop of 7 µm, below 7.6 µm; a slip of 80 m/s, beyond 64 m/s; a 4 mm drop
+/// at 30 m/s, where the deformation's cap y = 1 is reachable), it takes the Newton path on the
+/// tabulated law: the bits of the same law given as a `Custom` one (no table), in still air and
+/// in a wind; and a drop inside the table does not (the test can tell the paths apart).
+#[test]
+fn slip_table_falls_back_to_the_newton_path_outside_its_range() {
+    let newton = || Drag::Custom(Arc::new(DeformedDrop::new(MorrisonTable::new())));
+    let wind = |x: &Vector3<f64>| Vector3::new((3.0 * x.y).sin() * 5.0, x.x * 2.0, -x.z);
+    let run = |law: Drag<f64>, d: f64, v: f64, windy: bool| {
+        let mut s = Spray::new(water(law), Integrator::ExponentialMidpoint);
+        s.spawn(NewDrop {
+            position: Vector3::new(0.1, 0.2, 0.3),
+            velocity: Vector3::new(v, 0.0, 0.0),
+            diameter: d,
+            lifetime: f64::INFINITY,
+        })
+        .unwrap();
+        if windy {
+            s.step(&wind, 1e-3).unwrap();
+        } else {
+            s.step(&StillAir, 1e-3).unwrap();
+        }
+        (s.positions()[0], s.velocities()[0])
+    };
+    for windy in [false, true] {
+        for (d, v) in [(9e-3, 1.0), (7e-6, 0.1), (1e-4, 80.0), (4e-3, 30.0)] {
+            let (a, b) = (
+                run(Drag::spray_default(), d, v, windy),
+                run(newton(), d, v, windy),
+            );
+            assert_eq!(a, b, "D = {d:e}, v = {v}, wind: {windy}");
+        }
+        let (a, b) = (
+            run(Drag::spray_default(), 1e-3, 1.0, windy),
+            run(newton(), 1e-3, 1.0, windy),
+        );
+        assert_ne!(a, b, "inside the table, wind: {windy}");
+        assert!((a.1 - b.1).norm() < 1e-5 * b.1.norm(), "{a:?} {b:?}");
     }
 }
