@@ -465,10 +465,7 @@ where
         (inv[i], alpha[i]) = (inv_d, sc.alpha);
         (cell[i], u[i], v[i]) = (k, ui, vi);
     }
-    let mut cs = [0f64; N];
-    for i in 0..n {
-        cs[i] = SlipTable::interpolate(cells, cell[i], u[i], v[i]);
-    }
+    let cs = interpolate_lanes(cells, &cell, &u, &v, n);
     let mut k = z;
     for i in 0..n {
         let ki = alpha[i] * lit::<T>(cs[i]);
@@ -484,15 +481,38 @@ where
         k[i] = ki;
     }
     s.inv_d = inv;
-    for i in 0..n {
-        if !ok[i] {
-            let (x, v) = (get(&s.x, i), get(&s.v, i));
-            let (xm, vm) = em_predict(law, c, x, v, s.d[i], s.inv_d[i], &air(s, i));
-            set(&mut s.xm, i, xm);
-            set(&mut s.vm, i, vm);
+    // The block-level test keeps the compiler from running the fallback masked on every lane.
+    if !ok[..n].iter().all(|&o| o) {
+        for i in 0..n {
+            if !ok[i] {
+                let (x, v) = (get(&s.x, i), get(&s.v, i));
+                let (xm, vm) = em_predict(law, c, x, v, s.d[i], s.inv_d[i], &air(s, i));
+                set(&mut s.xm, i, xm);
+                set(&mut s.vm, i, vm);
+            }
         }
     }
     (k, ok)
+}
+
+/// The table's C* at the cells `cell` and positions (`u`, `v`) of lanes `0..n`. Not inlined,
+/// so that it is compiled for the baseline target and not inside the runtime-dispatched
+/// AVX-512 function: there LLVM loads the 16 coefficients of a lane's cell with 16 gathers
+/// across lanes, which costs more than loading each lane's cell (two cache lines) with plain
+/// loads. Same IEEE operations either way.
+#[inline(never)]
+fn interpolate_lanes<const N: usize>(
+    cells: &[[f64; 16]; crate::slip::cells(crate::slip::BD, crate::slip::BR)],
+    cell: &[u32; N],
+    u: &[f64; N],
+    v: &[f64; N],
+    n: usize,
+) -> [f64; N] {
+    let mut cs = [0f64; N];
+    for i in 0..n.min(N) {
+        cs[i] = SlipTable::interpolate(cells, cell[i], u[i], v[i]);
+    }
+    cs
 }
 
 /// [`rate`] in uniform air after [`predict_from_table`]: the lanes that used the table take its
@@ -517,10 +537,14 @@ fn rate_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
         let (e, p1, p2) = phi12_fast(k[i] * c.dt);
         set4(&mut f, i, [k[i], e, p1, p2]);
     }
-    for i in 0..n {
-        if !ok[i] {
-            let fi = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &air(s, i));
-            set4(&mut f, i, fi);
+    // As in `predict_from_table`: a masked law evaluation on every lane would cost what the
+    // table saves.
+    if !ok[..n].iter().all(|&o| o) {
+        for i in 0..n {
+            if !ok[i] {
+                let fi = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &air(s, i));
+                set4(&mut f, i, fi);
+            }
         }
     }
     s.f = f;
