@@ -186,7 +186,7 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, co
             match predict(law, c, s, n, |_, _| a, slip) {
                 // In uniform air the midpoint's slip is the predictor's: its rate is the
                 // table's α C*.
-                Some((k, ok)) => rate_from_table(law, c, s, n, |_, _| a, &k, &ok),
+                Some((ok, all_ok)) => rate_from_table(law, c, s, n, |_, _| a, &ok, all_ok),
                 None => rate(law, c, s, n, |_, _| a),
             }
             let mut ok = true;
@@ -330,9 +330,9 @@ const LANE_ITERATIONS: usize = 2;
 ///
 /// With a [`SlipTable`] (the law of [`crate::Drag::spray_default`]), the half step's slip ratio
 /// is looked up instead, 1/(1 + h α C*), for every lane the table covers; the others take the
-/// path above. Returns then, per lane, the table's α C* (1/s) and whether the lane used it.
+/// path above. Returns then whether each lane used the table (and whether all did), and has
+/// written the table's drag rate α C* (1/s) of those lanes into the scratch's `f[0]`.
 #[inline(always)]
-#[allow(clippy::type_complexity)]
 fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     law: &L,
     c: &Consts<T>,
@@ -340,7 +340,7 @@ fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     n: usize,
     air: F,
     slip: Option<&SlipTable>,
-) -> Option<([T; N], [bool; N])>
+) -> Option<([bool; N], bool)>
 where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
 {
@@ -438,7 +438,7 @@ fn predict_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     n: usize,
     air: F,
     t: &SlipTable,
-) -> ([T; N], [bool; N])
+) -> ([bool; N], bool)
 where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
 {
@@ -446,9 +446,10 @@ where
     let cells = t.cells();
     let h = c.dt * lit(0.5);
     let z = [T::zero(); N];
-    let (mut b, mut inv, mut alpha) = ([z; 3], z, z);
+    let (mut b, mut alpha) = ([z; 3], z);
     let (mut cell, mut u, mut v) = ([0u32; N], [0f64; N], [0f64; N]);
     let mut ok = [false; N];
+    let mut all_ok = true;
     // Three loops: the slip and the cell (integer and float arithmetic on the lanes), the
     // lookup (16 gathers a lane), the midpoint.
     for i in 0..n {
@@ -457,16 +458,18 @@ where
         let a = air(s, i);
         let (bi, r, sc) = em_slip(c, get(&s.v, i), d, inv_d, &a);
         let (k, ui, vi, inside) = SlipTable::locate(to_f64(d), to_f64(r));
-        ok[i] = inside
+        let good = inside
             & below_cap(to_f64(sc.beta * r), to_f64(sc.we_per_re2))
             & (a.bs == c.cb)
             & (a.w == c.cw_bg);
+        ok[i] = good;
+        all_ok &= good;
         set(&mut b, i, bi);
-        (inv[i], alpha[i]) = (inv_d, sc.alpha);
+        (s.inv_d[i], alpha[i]) = (inv_d, sc.alpha);
         (cell[i], u[i], v[i]) = (k, ui, vi);
     }
-    let cs = interpolate_lanes(cells, &cell, &u, &v, n);
-    let mut k = z;
+    let mut cs = [0f64; N];
+    interpolate_lanes(cells, &cell, &u, &v, &mut cs, n);
     for i in 0..n {
         let ki = alpha[i] * lit::<T>(cs[i]);
         let (xm, vm) = em_finish(
@@ -478,11 +481,10 @@ where
         );
         set(&mut s.xm, i, xm);
         set(&mut s.vm, i, vm);
-        k[i] = ki;
+        s.f[0][i] = ki;
     }
-    s.inv_d = inv;
     // The block-level test keeps the compiler from running the fallback masked on every lane.
-    if !ok[..n].iter().all(|&o| o) {
+    if !all_ok {
         for i in 0..n {
             if !ok[i] {
                 let (x, v) = (get(&s.x, i), get(&s.v, i));
@@ -492,7 +494,7 @@ where
             }
         }
     }
-    (k, ok)
+    (ok, all_ok)
 }
 
 /// The table's C* at the cells `cell` and positions (`u`, `v`) of lanes `0..n`. Not inlined,
@@ -506,18 +508,17 @@ fn interpolate_lanes<const N: usize>(
     cell: &[u32; N],
     u: &[f64; N],
     v: &[f64; N],
+    cs: &mut [f64; N],
     n: usize,
-) -> [f64; N] {
-    let mut cs = [0f64; N];
+) {
     for i in 0..n.min(N) {
         cs[i] = SlipTable::interpolate(cells, cell[i], u[i], v[i]);
     }
-    cs
 }
 
-/// [`rate`] in uniform air after [`predict_from_table`]: the lanes that used the table take its
-/// drag rate `k` (the midpoint's slip is the predictor's s, and α C(β s) = α C*), the others
-/// [`em_rate`].
+/// [`rate`] in uniform air after [`predict_from_table`]: the lanes that used the table (`ok`)
+/// take its drag rate α C* from `s.f[0]` (the midpoint's slip is the predictor's s, and
+/// α C(β s) = α C*), the others [`em_rate`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn rate_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
@@ -526,28 +527,27 @@ fn rate_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     s: &mut Scratch<T, N>,
     n: usize,
     air: F,
-    k: &[T; N],
     ok: &[bool; N],
+    all_ok: bool,
 ) where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
 {
     let n = n.min(N);
-    let mut f = [[T::zero(); N]; 4];
     for i in 0..n {
-        let (e, p1, p2) = phi12_fast(k[i] * c.dt);
-        set4(&mut f, i, [k[i], e, p1, p2]);
+        let k = s.f[0][i];
+        let (e, p1, p2) = phi12_fast(k * c.dt);
+        set4(&mut s.f, i, [k, e, p1, p2]);
     }
     // As in `predict_from_table`: a masked law evaluation on every lane would cost what the
     // table saves.
-    if !ok[..n].iter().all(|&o| o) {
+    if !all_ok {
         for i in 0..n {
             if !ok[i] {
                 let fi = em_rate(law, c, s.d[i], s.inv_d[i], get(&s.vm, i), &air(s, i));
-                set4(&mut f, i, fi);
+                set4(&mut s.f, i, fi);
             }
         }
     }
-    s.f = f;
 }
 
 /// The exponential midpoint's drag rate and exponential factors ([`em_rate`]) for lanes
