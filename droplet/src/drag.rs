@@ -599,9 +599,11 @@ impl<T: Real> Drag<T> {
     /// 7.9 % over 0.078–5.8 mm, the smallest worst-case error of the built-in laws (the next,
     /// deformed Clift–Gauvin, misses by 10.7 % at 0.078 mm; every rigid-sphere law by 30–39 % at
     /// 5.8 mm). The sphere law is [`MorrisonTable`] (within 1.4·10⁻¹⁰ of [`Morrison`] for
-    /// Re ≤ 10⁴), whose loop vectorises: 2.8× the rate of the exact deformed Morrison law and
-    /// the cheapest Reynolds-dependent law (`docs/droplet.md`, drag-law table, criterion group
-    /// `drag_laws`). Also [`Drag::default`].
+    /// Re ≤ 10⁴), whose loop vectorises, and with the exponential midpoint the drag-implicit half
+    /// step of this law is itself looked up in a table per step size (C* within 10⁻⁵ of the
+    /// exact solve; drops outside it, or in air with a local density, take the Newton path):
+    /// 11× the rate of the exact deformed Morrison law and 0.58 of the constant law's
+    /// (`docs/droplet.md`, drag-law table, criterion group `drag_laws`). Also [`Drag::default`].
     pub fn spray_default() -> Self {
         Self::deformed(Self::MorrisonTable)
     }

@@ -22,7 +22,7 @@
 //! before the table). Error against the exact Newton solve: see [`SlipTable::MAX_RELATIVE_ERROR`]
 //! and the tests.
 //!
-//! Tables are built once per (h, air, liquid) — about 14,000 nodes, a few milliseconds — and
+//! Tables are built once per (h, air, liquid) — about 12,000 nodes, some 9 ms — and
 //! kept in a small process-wide cache ([`for_step`]), so that a run with a constant step builds
 //! one.
 
