@@ -19,8 +19,8 @@ use waterfall_stable_fluids::StableFluids;
 /// The default scene's cloud with a curtain-like downdraft: 30 m/s down in a 7 m × 1.2 m
 /// column at the fall, still air elsewhere.
 fn sheared_cloud(scene: &Scene) -> StableFluids {
-    let mut fluid = StableFluids::new(waterfall_coupling::stage_b::fluid_config(scene).unwrap())
-        .unwrap();
+    let mut fluid =
+        StableFluids::new(waterfall_coupling::stage_b::fluid_config(scene).unwrap()).unwrap();
     let g = fluid.grid().clone();
     let [nx, ny, nz] = g.dims;
     fluid.edit_velocity(|[_, _, w]| {
@@ -82,7 +82,9 @@ fn bench(c: &mut Criterion) {
                 eddies: &eddies,
                 rng: &mut rng,
             };
-            turbulent.step(&CloudAir { fluid: &fluid }, dt, Some(t)).unwrap()
+            turbulent
+                .step(&CloudAir { fluid: &fluid }, dt, Some(t))
+                .unwrap()
         })
     });
     group.finish();
@@ -91,7 +93,9 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(fluid.grid().cell_count() as u64));
     let mut e = Subgrid::new(fluid.grid());
-    group.bench_function("sub-grid estimate", |b| b.iter(|| e.update(fluid.velocity())));
+    group.bench_function("sub-grid estimate", |b| {
+        b.iter(|| e.update(fluid.velocity()))
+    });
     let mut f = sheared_cloud(&scene);
     group.bench_function("cloud solver step (baseline)", |b| {
         b.iter(|| f.step(dt).unwrap())

@@ -83,6 +83,7 @@ pub fn fluid_config(scene: &Scene) -> Result<FluidConfig, CouplingError> {
         MassTransport::Report
     };
     cfg.buoyancy = c.buoyancy.into();
+    cfg.advection = c.velocity_advection.into();
     cfg.gravity = scene.air.gravity;
     cfg.ambient_temperature = scene.air.temperature + KELVIN;
     cfg.ambient_pressure = scene.air.pressure * 100.0;

@@ -23,9 +23,9 @@ mod types;
 mod validate;
 
 pub use types::{
-    AirScene, BasinScene, CloudBuoyancy, CloudCoupling, CloudScene, DropDrag, DropIntegrator,
-    Emission, Fig4Scene, ImpactClasses, LimitsScene, LipModel, RunScene, Scene, SceneError,
-    SprayMethod, SprayScene, StreamScene, StreamSolver,
+    AirScene, BasinScene, CloudAdvection, CloudBuoyancy, CloudCoupling, CloudScene, DropDrag,
+    DropIntegrator, Emission, Fig4Scene, ImpactClasses, LimitsScene, LipModel, RunScene, Scene,
+    SceneError, SprayMethod, SprayScene, StreamScene, StreamSolver,
 };
 pub use validate::{
     BYTES_PER_PARTICLE, Estimate, MAX_DURATION, MAX_LIP_SPEED, MAX_STAGE_B_STEPS,

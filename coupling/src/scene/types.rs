@@ -107,6 +107,32 @@ impl From<DropIntegrator> for Integrator {
     }
 }
 
+/// The scheme advecting the cloud's velocity (issue 16), from the `stable-fluids` crate
+/// ([`waterfall_stable_fluids::AdvectionScheme`]); the default is the crate's
+/// `VELOCITY_DEFAULT`, chosen by measured error per cost (docs/stable-fluids.md, "Advection
+/// defaults").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CloudAdvection {
+    /// Semi-Lagrangian backtrace (Stam 1999): first order, the most diffusive.
+    SemiLagrangian,
+    /// MacCormack with the min/max clamp (Selle et al. 2008): second order (default).
+    #[default]
+    Maccormack,
+    /// BFECC with the clamp (Kim et al. 2005).
+    Bfecc,
+}
+
+impl From<CloudAdvection> for waterfall_stable_fluids::AdvectionScheme {
+    fn from(a: CloudAdvection) -> Self {
+        match a {
+            CloudAdvection::SemiLagrangian => Self::SemiLagrangian,
+            CloudAdvection::Maccormack => Self::MacCormack,
+            CloudAdvection::Bfecc => Self::Bfecc,
+        }
+    }
+}
+
 /// How the drops and the cloud's air exchange momentum (issue 12, item 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -343,6 +369,10 @@ pub struct CloudScene {
     /// Drop–air momentum coupling (default `one-way`, the paper's).
     #[serde(default)]
     pub coupling: CloudCoupling,
+    /// Scheme advecting the air's velocity (default `maccormack`; `semi-lagrangian` is Stam's,
+    /// `bfecc`). The vapour's transport is `conservative`'s; this is the velocity only.
+    #[serde(default)]
+    pub velocity_advection: CloudAdvection,
     /// Expired spray drops become mist (liquid drops carried by the air, settling at their
     /// Stokes speed, evaporating toward saturation at Maxwell's rate with latent cooling,
     /// loading the air: [`crate::mist`], docs/cloud.md) rather than vapour at once (the

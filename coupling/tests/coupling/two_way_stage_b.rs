@@ -189,3 +189,31 @@ fn coupling_option_defaults_to_two_way_and_rejects_unknown_values() {
         "error names the value: {e}"
     );
 }
+
+#[test]
+fn velocity_advection_option_reaches_the_cloud_solver_and_rejects_unknown_values() {
+    use waterfall_coupling::scene::CloudAdvection;
+    use waterfall_coupling::waterfall_stable_fluids::AdvectionScheme;
+    let s = Scene::default_scene();
+    assert_eq!(s.cloud.velocity_advection, CloudAdvection::Maccormack);
+    let line = Scene::DEFAULT_TOML
+        .lines()
+        .find(|l| l.starts_with("velocity_advection = "))
+        .expect("the default scene names its velocity advection");
+    for (text, want) in [
+        ("semi-lagrangian", AdvectionScheme::SemiLagrangian),
+        ("maccormack", AdvectionScheme::MacCormack),
+        ("bfecc", AdvectionScheme::Bfecc),
+    ] {
+        let t = Scene::DEFAULT_TOML.replace(line, &format!("velocity_advection = \"{text}\""));
+        let scene = Scene::from_toml_str(&t).expect(text);
+        let cfg = waterfall_coupling::stage_b::fluid_config(&scene).unwrap();
+        assert_eq!(cfg.advection, want, "{text}");
+    }
+    let bad = Scene::DEFAULT_TOML.replace(line, "velocity_advection = \"upwind\"");
+    let e = Scene::from_toml_str(&bad).expect_err("unknown scheme refused");
+    assert!(
+        e.to_string().contains("upwind"),
+        "error names the value: {e}"
+    );
+}
