@@ -12,6 +12,7 @@
 //! `waterfall charts --runs RUN...` instead charts the cloud of finished runs ([`cloud`]).
 
 pub mod cloud;
+pub mod curtain;
 pub mod data;
 pub mod droplet;
 pub mod fluids;
@@ -37,7 +38,8 @@ pub struct ChartsArgs {
     pub only: Option<String>,
     /// Instead of the crate charts: the cloud of these finished run folders side by side
     /// (`cloud_runs.png`: mass, top and plunge-zone air against time; each folder holds the
-    /// run's `scene.toml` and `cloud.csv`).
+    /// run's `scene.toml` and `cloud.csv`), and, for folders with curtain frames, the curtain's
+    /// width and depth against height at the last frame (`curtain_runs.png`).
     #[arg(long, num_args = 1..)]
     pub runs: Vec<PathBuf>,
 }
@@ -94,6 +96,12 @@ pub fn run(args: &ChartsArgs) -> Result<()> {
             outcome.files[0].display(),
             path.display()
         );
+        if let Some(c) = curtain::from_runs(&args.runs, &args.out)? {
+            let path = args.out.join("curtain_runs.txt");
+            let text = c.summary.join("\n") + "\n";
+            std::fs::write(&path, text).map_err(CliError::write(&path))?;
+            eprintln!("wrote {} and {}", c.files[0].display(), path.display());
+        }
         return Ok(());
     }
     let mut summary = Vec::new();
