@@ -190,11 +190,9 @@ mod tests {
         }
     }
 
-    /// One step of the scheme the coupling uses, on the x components of (x, v, u′): u′ first,
-    /// then the drop's exact linear response to it. Linear in (state, ξ).
-    fn step(s: Vector3<f64>, xi: f64, tau: f64, dt: f64) -> Vector3<f64> {
-        let [x, v, u] = [s[0], s[1], s[2]];
-        let u1 = eddies()
+    /// The x component of one Langevin update of a fluctuation u along x, draw ξ, no slip.
+    fn advance_x(u: f64, xi: f64, dt: f64) -> f64 {
+        eddies()
             .advance(
                 &Vector3::new(u, 0.0, 0.0),
                 &Vector3::zeros(),
@@ -202,7 +200,14 @@ mod tests {
                 &Vector3::new(xi, 0.0, 0.0),
                 &Vector3::zeros(),
             )
-            .x;
+            .x
+    }
+
+    /// One step of the scheme the coupling uses, on the x components of (x, v, u′): u′ first,
+    /// then the drop's exact linear response to it. Linear in (state, ξ).
+    fn step(s: Vector3<f64>, xi: f64, tau: f64, dt: f64) -> Vector3<f64> {
+        let [x, v, u] = [s[0], s[1], s[2]];
+        let u1 = advance_x(u, xi, dt);
         if tau == 0.0 {
             // A tracer: moves with the seen velocity.
             return Vector3::new(x + u1 * dt, u1, u1);
@@ -247,17 +252,7 @@ mod tests {
     fn the_update_keeps_the_stationary_variance_and_the_autocorrelation_at_any_step() {
         for dt in [1e-3, 0.05, 0.4, 3.0] {
             // Var(a u + b ξ) = a²σ² + b² must stay σ²; Cov(u_{n+1}, u_n)/σ² = e^{−dt/T}.
-            let u1 = |u: f64, xi: f64| {
-                eddies()
-                    .advance(
-                        &Vector3::new(u, 0.0, 0.0),
-                        &Vector3::zeros(),
-                        dt,
-                        &Vector3::new(xi, 0.0, 0.0),
-                        &Vector3::zeros(),
-                    )
-                    .x
-            };
+            let u1 = |u: f64, xi: f64| advance_x(u, xi, dt);
             let (a, b) = (u1(1.0, 0.0), u1(0.0, 1.0));
             let var = a * a * SIGMA * SIGMA + b * b;
             assert!(
