@@ -141,11 +141,54 @@ impl Image {
 }
 
 /// Linear → sRGB-ish gamma 2.2, 8 bits: `⌊255 v^{1/2.2} + ½⌋`, found as the number of the
-/// level thresholds `((k − ½)/255)^{2.2}` at or below `v` (no `powf` per channel).
+/// level thresholds `((k − ½)/255)^{2.2}` at or below `v` (no `powf` per channel): a table
+/// over `v` in steps of 1/4096 gives the count at the step below `v`, and the few thresholds
+/// between it and `v` are stepped over (the same count as a search of all 255).
 fn encode(v: f32) -> u8 {
-    static THRESHOLDS: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
-    let t = THRESHOLDS
-        .get_or_init(|| std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(2.2) as f32));
+    struct Levels {
+        thresholds: [f32; 255],
+        below: [u8; 4097],
+    }
+    static LEVELS: std::sync::OnceLock<Levels> = std::sync::OnceLock::new();
+    let l = LEVELS.get_or_init(|| {
+        let thresholds: [f32; 255] =
+            std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(2.2) as f32);
+        let below = std::array::from_fn(|j| {
+            let v = j as f32 / 4096.0;
+            thresholds.partition_point(|&x| x <= v) as u8
+        });
+        Levels { thresholds, below }
+    });
     let v = v.clamp(0.0, 1.0);
-    t.partition_point(|&x| x <= v) as u8
+    // NaN: index 0, and no threshold is at or below it (0, as the search of all gives).
+    let mut k = l.below[((v * 4096.0) as usize).min(4096)] as usize;
+    while k < 255 && l.thresholds[k] <= v {
+        k += 1;
+    }
+    k as u8
+}
+
+#[cfg(test)]
+mod tests {
+    use super::encode;
+
+    #[test]
+    fn encode_is_the_search_of_all_thresholds() {
+        let t: Vec<f32> = (0..255)
+            .map(|k| ((k as f64 + 0.5) / 255.0).powf(2.2) as f32)
+            .collect();
+        let search = |v: f32| t.partition_point(|&x| x <= v.clamp(0.0, 1.0)) as u8;
+        let mut vs: Vec<f32> = (0..=200_000).map(|i| i as f32 / 200_000.0).collect();
+        for &x in &t {
+            vs.extend([
+                x,
+                f32::from_bits(x.to_bits() - 1),
+                f32::from_bits(x.to_bits() + 1),
+            ]);
+        }
+        vs.extend([-1.0, 2.0, f32::NAN, f32::INFINITY, 1e-30]);
+        for v in vs {
+            assert_eq!(encode(v), search(v), "v = {v:e}");
+        }
+    }
 }

@@ -89,20 +89,86 @@ pub fn side_by_side(panels: &[(&RgbImage, &str)]) -> Result<RgbImage, RenderErro
 
 /// Writes an animated GIF of `frames` (each downscaled to at most `max_width` pixels wide),
 /// `delay_ms` per frame, looping forever.
+///
+/// The frames are quantised and compressed in parallel, each into a GIF of its own, and
+/// spliced: the first whole but for its trailer (it holds the screen and the loop), then
+/// every other's frame block (its header and trailer dropped). Every frame has its own
+/// palette, so the file is the one a sequential encoder writes, byte for byte; when the
+/// headers differ (frames of different sizes) it is written sequentially.
 pub fn write_gif(
     path: &Path,
     frames: &[RgbImage],
     max_width: u32,
     delay_ms: u32,
 ) -> Result<(), RenderError> {
+    use rayon::prelude::*;
     let io = |e: String| RenderError::Io {
         path: path.to_path_buf(),
         message: e,
     };
-    let file = std::fs::File::create(path).map_err(|e| io(e.to_string()))?;
-    let mut enc = image::codecs::gif::GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
-    enc.set_repeat(image::codecs::gif::Repeat::Infinite)
-        .map_err(|e| io(e.to_string()))?;
+    let parts: Vec<Vec<u8>> = frames
+        .par_iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let mut buf = Vec::new();
+            encode_gif(
+                &mut buf,
+                std::slice::from_ref(f),
+                max_width,
+                delay_ms,
+                k == 0,
+            )?;
+            Ok(buf)
+        })
+        .collect::<Result<_, String>>()
+        .map_err(io)?;
+    let header = |p: &[u8]| -> Option<usize> {
+        // "GIF89a", the logical screen (7 bytes), then the global table when its flag is set.
+        let flags = *p.get(10)?;
+        let table = if flags & 0x80 != 0 {
+            3 << ((flags & 7) + 1)
+        } else {
+            0
+        };
+        (p.len() > 13 + table && p.last() == Some(&0x3B)).then_some(13 + table)
+    };
+    let spliced = parts.first().and_then(|first| {
+        let n = header(first)?;
+        let mut out = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+        out.extend_from_slice(&first[..first.len() - 1]);
+        for p in &parts[1..] {
+            if header(p)? != n || p[..n] != first[..n] {
+                return None;
+            }
+            out.extend_from_slice(&p[n..p.len() - 1]);
+        }
+        out.push(0x3B);
+        Some(out)
+    });
+    let bytes = match spliced {
+        Some(b) => b,
+        None => {
+            let mut buf = Vec::new();
+            encode_gif(&mut buf, frames, max_width, delay_ms, true).map_err(io)?;
+            buf
+        }
+    };
+    std::fs::write(path, bytes).map_err(|e| io(e.to_string()))
+}
+
+/// Encodes `frames` as one GIF into `out` (looping forever when `repeat`).
+fn encode_gif(
+    out: &mut Vec<u8>,
+    frames: &[RgbImage],
+    max_width: u32,
+    delay_ms: u32,
+    repeat: bool,
+) -> Result<(), String> {
+    let mut enc = image::codecs::gif::GifEncoder::new_with_speed(out, 10);
+    if repeat {
+        enc.set_repeat(image::codecs::gif::Repeat::Infinite)
+            .map_err(|e| e.to_string())?;
+    }
     for f in frames {
         let f = if f.width() > max_width {
             let nh = (f.height() as u64 * max_width as u64 / f.width() as u64).max(1) as u32;
@@ -113,7 +179,7 @@ pub fn write_gif(
         let rgba = image::DynamicImage::ImageRgb8(f).to_rgba8();
         let frame =
             image::Frame::from_parts(rgba, 0, 0, image::Delay::from_numer_denom_ms(delay_ms, 1));
-        enc.encode_frame(frame).map_err(|e| io(e.to_string()))?;
+        enc.encode_frame(frame).map_err(|e| e.to_string())?;
     }
     Ok(())
 }

@@ -19,8 +19,9 @@ use super::error::RenderError;
 use super::scene::{Environment, Frame};
 use super::settings::RenderSettings;
 use super::streaks;
+use super::streaks::WaterLayer;
 use super::vec3::normalize;
-use super::volume::{self, CloudLight, RowBuffers};
+use super::volume::{self, CloudLight, Record, RowBuffers};
 
 pub use super::volume::march_transmittance;
 
@@ -34,6 +35,8 @@ pub struct Backdrop {
     /// The depth and hit of the output (downsampled) image, the same every frame.
     small_depth: Vec<f64>,
     small_hit: Vec<super::buffer::Hit>,
+    /// The colour of the output image where there is neither water nor cloud.
+    small_rgb: Vec<[f32; 3]>,
     supersample: u32,
     haze_distance: f64,
 }
@@ -63,6 +66,7 @@ impl Backdrop {
             img,
             small_depth: small.depth,
             small_hit: small.hit,
+            small_rgb: small.rgb,
             supersample: settings.supersample,
             haze_distance: settings.haze_distance,
         })
@@ -105,92 +109,145 @@ pub fn render_on(
     let s = settings.supersample as usize;
     let cam = backdrop.cam;
     let env = &backdrop.env;
-    // Only the colour changes from frame to frame: the depth and hit are the backdrop's.
+    // The supersampled background; its colour, depth and hit are the same every frame.
     let full = &backdrop.img;
-    let mut img = Image {
-        rgb: full.rgb.clone(),
-        cloud_alpha: vec![0.0; full.rgb.len()],
-        water_alpha: Vec::new(),
-        depth: Vec::new(),
-        hit: Vec::new(),
-        ..*full
-    };
+    let (w, h) = (cam.width, cam.height);
     let mut stats = full.stats;
-    let mut water = streaks::draw(
-        &cam,
-        env,
-        &frame.particles,
-        &full.depth,
-        settings,
-        &mut stats,
-    );
-    // Resolve the layer's weighted sums.
-    water
-        .colour
-        .par_iter_mut()
-        .zip(water.depth.par_iter_mut())
-        .zip(water.weight.par_iter())
-        .for_each(|((c, d), &wt)| {
-            if wt > 0.0 {
-                *c = c.map(|v| v / wt);
-                *d /= wt as f64;
-            }
-        });
+    let streaks = streaks::project_all(&cam, env, &frame.particles, settings);
+    stats.streaks = streaks.len() as u64;
     let light = frame
         .cloud
         .as_ref()
-        .map(|g| CloudLight::new(g, settings.extinction, env.sun, settings));
-    match light.filter(|l| !l.is_empty()) {
-        Some(light) => {
-            stats.light_samples = light.light_samples;
-            let bg = &backdrop.img.rgb;
-            let w = cam.width;
-            let edge = light.block_edge(&cam, s);
-            let band = w * edge;
-            let rows = img
-                .rgb
-                .par_chunks_mut(band)
-                .zip(img.cloud_alpha.par_chunks_mut(band))
-                .zip(bg.par_chunks(band))
-                .zip(full.depth.par_chunks(band))
-                .zip(water.alpha.par_chunks(band))
-                .zip(water.colour.par_chunks(band))
-                .zip(water.weight.par_chunks(band))
-                .zip(water.depth.par_chunks(band))
-                .enumerate()
-                .map(|(y, (((((((rgb, ca), bg), depth), wa), wc), ww), wd))| {
-                    (
-                        y,
-                        RowBuffers {
-                            rgb,
-                            cloud_alpha: ca,
-                            bg,
-                            depth,
-                            water_alpha: wa,
-                            water_colour: wc,
-                            water_weight: ww,
-                            water_depth: wd,
-                        },
-                    )
-                });
-            stats.march_samples = volume::rows(&cam, &light, settings, edge, rows);
-        }
-        None => {
-            img.rgb
-                .par_iter_mut()
-                .zip(water.alpha.par_iter())
-                .zip(water.colour.par_iter())
-                .for_each(|((px, &a), wc)| {
-                    for c in 0..3 {
-                        px[c] = a * wc[c] + (1.0 - a) * px[c];
-                    }
-                });
-        }
+        .map(|g| CloudLight::new(g, settings.extinction, env.sun, settings))
+        .filter(|l| !l.is_empty());
+    if let Some(l) = &light {
+        stats.light_samples = l.light_samples;
     }
-    img.water_alpha = water.alpha;
-    img.stats = stats;
-    let mut out = img.downsample(s);
-    out.depth = backdrop.small_depth.clone();
-    out.hit = backdrop.small_hit.clone();
-    Ok(out)
+    // The march's blocks are `edge` samples on a side (a multiple of `s`); a band holds whole
+    // blocks and whole output rows.
+    let edge = light.as_ref().map_or(s, |l| l.block_edge(&cam, s));
+    let band = edge * BAND.div_ceil(edge);
+    let bins = streaks::bin(&streaks, h, band);
+    let (ow, oh) = (w / s, h / s);
+    let out_band = ow * (band / s);
+    let mut rgb = vec![[0.0f32; 3]; ow * oh];
+    let mut cloud_alpha = vec![0.0f32; ow * oh];
+    let mut water_alpha = vec![0.0f32; ow * oh];
+    let inv = 1.0 / (s * s) as f32;
+    let (fragments, march) = rgb
+        .par_chunks_mut(out_band)
+        .zip(cloud_alpha.par_chunks_mut(out_band))
+        .zip(water_alpha.par_chunks_mut(out_band))
+        .enumerate()
+        .map(|(k, ((o_rgb, o_cloud), o_water))| {
+            let y0 = k * band;
+            let px = o_rgb.len() * s * s;
+            if bins[k].is_empty() && light.is_none() {
+                // Nothing but the background: its resolve, computed once.
+                let o0 = ow * (y0 / s);
+                o_rgb.copy_from_slice(&backdrop.small_rgb[o0..o0 + o_rgb.len()]);
+                return (0, 0);
+            }
+            let span = y0 * w..y0 * w + px;
+            let (bg, depth) = (&full.rgb[span.clone()], &full.depth[span]);
+            let mut sc = SCRATCH.with(|c| c.take());
+            let Scratch {
+                water,
+                trans,
+                rgb,
+                cloud_alpha,
+                record,
+            } = &mut sc;
+            water.reset(px);
+            let frags = streaks::splat(&streaks, &bins[k], w, y0, &full.depth, water, trans);
+            rgb.clear();
+            cloud_alpha.clear();
+            let mut n = 0;
+            match &light {
+                Some(light) => {
+                    rgb.resize(px, [0.0; 3]);
+                    cloud_alpha.resize(px, 0.0);
+                    let m = w * edge;
+                    for (j, lo) in (0..px).step_by(m).enumerate() {
+                        let sl = lo..(lo + m).min(px);
+                        let r = RowBuffers {
+                            rgb: &mut rgb[sl.clone()],
+                            cloud_alpha: &mut cloud_alpha[sl.clone()],
+                            bg: &bg[sl.clone()],
+                            depth: &depth[sl.clone()],
+                            water_alpha: &water.alpha[sl.clone()],
+                            water_colour: &water.colour[sl.clone()],
+                            water_weight: &water.weight[sl.clone()],
+                            water_depth: &water.depth[sl],
+                        };
+                        n += volume::band(&cam, light, settings, edge, y0 / edge + j, r, record);
+                    }
+                }
+                None => {
+                    cloud_alpha.resize(px, 0.0);
+                    rgb.extend(
+                        bg.iter()
+                            .zip(&water.alpha)
+                            .zip(&water.colour)
+                            .map(|((b, &a), wc)| [0, 1, 2].map(|c| a * wc[c] + (1.0 - a) * b[c])),
+                    );
+                }
+            }
+            // The supersampling resolve: the mean of each `s × s` block.
+            for (y, ((o_rgb, o_cloud), o_water)) in o_rgb
+                .chunks_mut(ow)
+                .zip(o_cloud.chunks_mut(ow))
+                .zip(o_water.chunks_mut(ow))
+                .enumerate()
+            {
+                for x in 0..ow {
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let i = (y * s + dy) * w + x * s + dx;
+                            for c in 0..3 {
+                                o_rgb[x][c] += rgb[i][c] * inv;
+                            }
+                            o_cloud[x] += cloud_alpha[i] * inv;
+                            o_water[x] += water.alpha[i] * inv;
+                        }
+                    }
+                }
+            }
+            SCRATCH.with(|c| c.replace(sc));
+            (frags, n)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    stats.fragments = fragments;
+    if light.is_some() {
+        stats.march_samples = march;
+    }
+    Ok(Image {
+        width: ow,
+        height: oh,
+        rgb,
+        cloud_alpha,
+        water_alpha,
+        depth: backdrop.small_depth.clone(),
+        hit: backdrop.small_hit.clone(),
+        stats,
+    })
+}
+
+/// Rows of the supersampled image per band of the parallel frame (rounded up to whole march
+/// blocks).
+const BAND: usize = 16;
+
+/// One worker thread's buffers for a band, kept from band to band and frame to frame (no
+/// allocation, no page faults per frame).
+#[derive(Default)]
+struct Scratch {
+    water: WaterLayer,
+    trans: Vec<f64>,
+    rgb: Vec<[f32; 3]>,
+    cloud_alpha: Vec<f32>,
+    record: Record,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::default();
 }

@@ -25,18 +25,14 @@
 
 use rayon::prelude::*;
 
-use super::buffer::RenderStats;
 use super::camera::CameraFrame;
 use super::scene::{Environment, Particles};
 use super::settings::RenderSettings;
 use super::vec3::{dot, norm, scale, sub};
 
-/// Rows per band of the parallel splat.
-const BAND: usize = 16;
-
 /// One streak in screen space (pixels of the supersampled image).
 #[derive(Debug, Clone, Copy)]
-struct Streak {
+pub(crate) struct Streak {
     /// Start of the sweep (pixels).
     a: [f64; 2],
     /// Unit direction of the motion on screen.
@@ -57,8 +53,8 @@ struct Streak {
     bbox: [isize; 4],
 }
 
-/// The accumulated water layer of a frame.
-#[derive(Debug, Clone)]
+/// The accumulated water layer of a band of rows.
+#[derive(Debug, Clone, Default)]
 pub(crate) struct WaterLayer {
     /// Opacity `1 − Π(1 − α_i)` per pixel.
     pub alpha: Vec<f32>,
@@ -152,94 +148,122 @@ fn project_streak(
     })
 }
 
-/// Splats every parcel into a water layer, depth-tested against the opaque background
-/// `bg_depth` (m along the viewing direction).
-pub(crate) fn draw(
+/// The streaks of every parcel whose box meets the `cam.width × cam.height` image, in parcel
+/// order.
+pub(crate) fn project_all(
     cam: &CameraFrame,
     env: &Environment,
     particles: &Particles,
-    bg_depth: &[f64],
     settings: &RenderSettings,
-    stats: &mut RenderStats,
-) -> WaterLayer {
+) -> Vec<Streak> {
     let (w, h) = (cam.width, cam.height);
-    let streaks: Vec<Streak> = (0..particles.len())
+    (0..particles.len())
         .into_par_iter()
         .filter_map(|i| project_streak(cam, env, particles, i, settings))
         .filter(|s| {
             s.bbox[1] > 0 && s.bbox[3] > 0 && s.bbox[0] < w as isize && s.bbox[2] < h as isize
         })
-        .collect();
-    stats.streaks = streaks.len() as u64;
-    let bands = h.div_ceil(BAND);
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
+        .collect()
+}
+
+/// For each band of `band` rows of an image `h` rows high, the streaks (indices into
+/// `streaks`, ascending) whose box meets it.
+pub(crate) fn bin(streaks: &[Streak], h: usize, band: usize) -> Vec<Vec<u32>> {
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); h.div_ceil(band)];
     for (k, s) in streaks.iter().enumerate() {
-        let b0 = (s.bbox[2].max(0) as usize) / BAND;
-        let b1 = ((s.bbox[3] - 1).clamp(0, h as isize - 1) as usize) / BAND;
+        let b0 = (s.bbox[2].max(0) as usize) / band;
+        let b1 = ((s.bbox[3] - 1).clamp(0, h as isize - 1) as usize) / band;
         for bin in &mut bins[b0..=b1] {
             bin.push(k as u32);
         }
     }
-    let mut layer = WaterLayer {
-        alpha: vec![0.0; w * h],
-        colour: vec![[0.0; 3]; w * h],
-        weight: vec![0.0; w * h],
-        depth: vec![0.0; w * h],
-    };
-    let fragments: u64 = layer
-        .alpha
-        .par_chunks_mut(w * BAND)
-        .zip(layer.colour.par_chunks_mut(w * BAND))
-        .zip(layer.weight.par_chunks_mut(w * BAND))
-        .zip(layer.depth.par_chunks_mut(w * BAND))
-        .enumerate()
-        .map(|(band, (((alpha, colour), weight), depth))| {
-            let y_lo = band * BAND;
-            let rows = alpha.len() / w;
-            let mut trans = vec![1.0f64; alpha.len()];
-            let mut frags = 0u64;
-            for &k in &bins[band] {
-                let s = &streaks[k as usize];
-                let y0 = s.bbox[2].max(y_lo as isize) as usize;
-                let y1 = (s.bbox[3].min((y_lo + rows) as isize)).max(0) as usize;
-                let x0 = s.bbox[0].max(0) as usize;
-                let x1 = (s.bbox[1].min(w as isize)).max(0) as usize;
-                let r2 = s.r * s.r;
-                for y in y0..y1 {
-                    for x in x0..x1 {
-                        let q = [x as f64 + 0.5 - s.a[0], y as f64 + 0.5 - s.a[1]];
-                        let along = q[0] * s.u[0] + q[1] * s.u[1];
-                        let across = q[0] * s.u[1] - q[1] * s.u[0];
-                        let d2 = across * across;
-                        if d2 >= r2 {
-                            continue;
-                        }
-                        let f = coverage(along, (r2 - d2).sqrt(), s.ell, s.sweep);
-                        if f <= 0.0 {
-                            continue;
-                        }
-                        let idx = (y - y_lo) * w + x;
-                        if s.depth >= bg_depth[y * w + x] {
-                            continue;
-                        }
-                        let a = s.alpha as f64 * f;
-                        trans[idx] *= 1.0 - a;
-                        let af = a as f32;
-                        for c in 0..3 {
-                            colour[idx][c] += af * s.colour[c];
-                        }
-                        weight[idx] += af;
-                        depth[idx] += a * s.depth;
-                        frags += 1;
-                    }
+    bins
+}
+
+impl WaterLayer {
+    /// Clears the layer to `n` pixels without water (keeping the allocations).
+    pub(crate) fn reset(&mut self, n: usize) {
+        for v in [&mut self.alpha, &mut self.weight] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        self.colour.clear();
+        self.colour.resize(n, [0.0; 3]);
+        self.depth.clear();
+        self.depth.resize(n, 0.0);
+    }
+}
+
+/// Splats the streaks `bin` (indices into `streaks`) into the water layer of the rows
+/// `y_lo .. y_lo + layer.alpha.len() / w` of an image `w` samples wide, depth-tested against
+/// the opaque background `bg_depth` (of the whole image, m along the viewing direction), and
+/// resolves its weighted sums (colour and depth divided by the weight). `trans` is scratch.
+/// Returns the fragments written.
+pub(crate) fn splat(
+    streaks: &[Streak],
+    bin: &[u32],
+    w: usize,
+    y_lo: usize,
+    bg_depth: &[f64],
+    layer: &mut WaterLayer,
+    trans: &mut Vec<f64>,
+) -> u64 {
+    let WaterLayer {
+        alpha,
+        colour,
+        weight,
+        depth,
+    } = layer;
+    let rows = alpha.len() / w;
+    trans.clear();
+    trans.resize(alpha.len(), 1.0);
+    let mut frags = 0u64;
+    for &k in bin {
+        let s = &streaks[k as usize];
+        let y0 = s.bbox[2].max(y_lo as isize) as usize;
+        let y1 = (s.bbox[3].min((y_lo + rows) as isize)).max(0) as usize;
+        let x0 = s.bbox[0].max(0) as usize;
+        let x1 = (s.bbox[1].min(w as isize)).max(0) as usize;
+        let r2 = s.r * s.r;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let q = [x as f64 + 0.5 - s.a[0], y as f64 + 0.5 - s.a[1]];
+                let along = q[0] * s.u[0] + q[1] * s.u[1];
+                let across = q[0] * s.u[1] - q[1] * s.u[0];
+                let d2 = across * across;
+                if d2 >= r2 {
+                    continue;
                 }
+                let f = coverage(along, (r2 - d2).sqrt(), s.ell, s.sweep);
+                if f <= 0.0 {
+                    continue;
+                }
+                let idx = (y - y_lo) * w + x;
+                if s.depth >= bg_depth[y * w + x] {
+                    continue;
+                }
+                let a = s.alpha as f64 * f;
+                trans[idx] *= 1.0 - a;
+                let af = a as f32;
+                for c in 0..3 {
+                    colour[idx][c] += af * s.colour[c];
+                }
+                weight[idx] += af;
+                depth[idx] += a * s.depth;
+                frags += 1;
             }
-            for (o, t) in alpha.iter_mut().zip(&trans) {
-                *o = (1.0 - t) as f32;
+        }
+    }
+    if frags > 0 {
+        for (o, t) in alpha.iter_mut().zip(trans.iter()) {
+            *o = (1.0 - t) as f32;
+        }
+        for ((c, d), &wt) in colour.iter_mut().zip(depth.iter_mut()).zip(weight.iter()) {
+            if wt > 0.0 {
+                *c = c.map(|v| v / wt);
+                *d /= wt as f64;
             }
-            frags
-        })
-        .sum();
-    stats.fragments = fragments;
-    layer
+        }
+    }
+    frags
 }

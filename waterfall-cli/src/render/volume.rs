@@ -559,7 +559,7 @@ impl Record {
 }
 
 impl CloudLight<'_> {
-    /// The edge of the blocks of samples that share one view-ray march (`rows`), in samples
+    /// The edge of the blocks of samples that share one view-ray march (`band`), in samples
     /// of the image `cam` renders (supersampled by `s`): `s` times the whole output pixels
     /// that fit 2.5 times into the smallest cell on screen (the cell at the box's farthest
     /// corner), 1 to 4 pixels; `s` (one march per output pixel) when the box reaches behind
@@ -645,8 +645,8 @@ impl CloudLight<'_> {
     }
 }
 
-/// Draws the cloud over the composited water and background of every pixel row in
-/// parallel; see [`super::raster::render`] for the compositing.
+/// Draws the cloud over the composited water and background of one band of pixel rows; see
+/// [`super::raster::render`] for the compositing.
 ///
 /// The rows come in bands of `b` (a block edge in samples of the supersampled image, see
 /// [`CloudLight::block_edge`]): the view ray through the centre of each `b × b` block is
@@ -655,77 +655,76 @@ impl CloudLight<'_> {
 /// water and the rock stay sharp. The cloud varies over a cell, a block spans a fraction of
 /// a cell on screen, so this costs one march per block instead of `b²` and changes the
 /// picture by the cloud's change across a block (measured in `docs/rendering.md`).
-pub(crate) fn rows<'b>(
+///
+/// `by` is the band's number (its rows are `by b ..`, fewer than `b` only at the bottom of
+/// the image); `rec` is scratch. Returns the samples read.
+pub(crate) fn band(
     cam: &CameraFrame,
     light: &CloudLight<'_>,
     settings: &RenderSettings,
     b: usize,
-    bands: impl IndexedParallelIterator<Item = (usize, RowBuffers<'b>)>,
+    by: usize,
+    r: RowBuffers<'_>,
+    rec: &mut Record,
 ) -> u64 {
     let w = cam.width;
-    bands
-        .map(|(by, r)| {
-            let mut n = 0u64;
-            let mut rec = Record::default();
-            let rows = r.rgb.len() / w;
-            for bx in 0..w.div_ceil(b) {
-                let (x0, x1) = (bx * b, ((bx + 1) * b).min(w));
-                let cx = 0.5 * (x0 + x1) as f64;
-                let cy = (by * b) as f64 + 0.5 * rows as f64;
-                let d = cam.ray(cx, cy);
-                let fwd = dot(d, cam.forward);
-                // The farthest background any sample of the block shows.
-                let mut far = 0.0f64;
-                for y in 0..rows {
-                    for x in x0..x1 {
-                        let z = r.depth[y * w + x];
-                        far = far.max(if z.is_finite() {
-                            z / fwd
-                        } else {
-                            f64::INFINITY
-                        });
-                    }
-                }
-                n += light.record(cam.eye, d, far, settings, &mut rec);
-                for y in 0..rows {
-                    for x in x0..x1 {
-                        let i = y * w + x;
-                        let t_bg = if r.depth[i].is_finite() {
-                            r.depth[i] / fwd
-                        } else {
-                            f64::INFINITY
-                        };
-                        let wa = r.water_alpha[i];
-                        let t_w = if wa > 0.0 && r.water_weight[i] > 0.0 {
-                            (r.water_depth[i] / fwd).min(t_bg)
-                        } else {
-                            t_bg
-                        };
-                        let (front, tf) = rec.at(t_w);
-                        let (back, tb) = if wa > 0.0 && tf > 0.0 {
-                            let (all, ta) = rec.at(t_bg);
-                            ([0, 1, 2].map(|c| (all[c] - front[c]) / tf), ta / tf)
-                        } else {
-                            ([0.0; 3], 1.0)
-                        };
-                        for c in 0..3 {
-                            let bg = r.bg[i][c];
-                            let water = r.water_colour[i][c];
-                            let behind = back[c] as f32 + tb as f32 * bg;
-                            r.rgb[i][c] =
-                                front[c] as f32 + tf as f32 * (wa * water + (1.0 - wa) * behind);
-                        }
-                        // The cloud's share of what the pixel shows: 1 − (what gets through).
-                        r.cloud_alpha[i] = (1.0 - tf * (wa as f64 + (1.0 - wa as f64) * tb)) as f32;
-                    }
-                }
+    let mut n = 0u64;
+    let rows = r.rgb.len() / w;
+    for bx in 0..w.div_ceil(b) {
+        let (x0, x1) = (bx * b, ((bx + 1) * b).min(w));
+        let cx = 0.5 * (x0 + x1) as f64;
+        let cy = (by * b) as f64 + 0.5 * rows as f64;
+        let d = cam.ray(cx, cy);
+        let fwd = dot(d, cam.forward);
+        // The farthest background any sample of the block shows.
+        let mut far = 0.0f64;
+        for y in 0..rows {
+            for x in x0..x1 {
+                let z = r.depth[y * w + x];
+                far = far.max(if z.is_finite() {
+                    z / fwd
+                } else {
+                    f64::INFINITY
+                });
             }
-            n
-        })
-        .sum()
+        }
+        n += light.record(cam.eye, d, far, settings, rec);
+        for y in 0..rows {
+            for x in x0..x1 {
+                let i = y * w + x;
+                let t_bg = if r.depth[i].is_finite() {
+                    r.depth[i] / fwd
+                } else {
+                    f64::INFINITY
+                };
+                let wa = r.water_alpha[i];
+                let t_w = if wa > 0.0 && r.water_weight[i] > 0.0 {
+                    (r.water_depth[i] / fwd).min(t_bg)
+                } else {
+                    t_bg
+                };
+                let (front, tf) = rec.at(t_w);
+                let (back, tb) = if wa > 0.0 && tf > 0.0 {
+                    let (all, ta) = rec.at(t_bg);
+                    ([0, 1, 2].map(|c| (all[c] - front[c]) / tf), ta / tf)
+                } else {
+                    ([0.0; 3], 1.0)
+                };
+                for c in 0..3 {
+                    let bg = r.bg[i][c];
+                    let water = r.water_colour[i][c];
+                    let behind = back[c] as f32 + tb as f32 * bg;
+                    r.rgb[i][c] = front[c] as f32 + tf as f32 * (wa * water + (1.0 - wa) * behind);
+                }
+                // The cloud's share of what the pixel shows: 1 − (what gets through).
+                r.cloud_alpha[i] = (1.0 - tf * (wa as f64 + (1.0 - wa as f64) * tb)) as f32;
+            }
+        }
+    }
+    n
 }
 
-/// The buffers of a band of rows [`rows`] reads and writes.
+/// The buffers of a band of rows [`band`] reads and writes.
 pub(crate) struct RowBuffers<'b> {
     /// Output colour (written).
     pub rgb: &'b mut [[f32; 3]],
