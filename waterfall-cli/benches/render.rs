@@ -4,9 +4,13 @@
 //! - `mist/n³`: an n³ cloud grid filled with a smooth plume, no water; throughput in view-ray
 //!   march samples (counted by the renderer), so the cost per sample shows whether the march
 //!   or the per-frame light grid dominates as the grid grows;
-//! - `frame`: both at the default run's sizes (3,000 parcels, 40 × 30 × 80 cells) at 1280×720.
+//! - `frame_per_streak/1280x720`, `frame_per_march_sample/1280x720`: one frame with both at the
+//!   default run's sizes (3,000 parcels, 40 × 30 × 80 cells) at 1280×720, supersample 2, timed
+//!   twice with the throughput in the streaks it drew and in the view-ray march samples it read
+//!   (both counted by the renderer and printed), so the cost per streak and per sample of a
+//!   whole frame shows, and how the renderer scales with the scene.
 //!
-//! Build only (`cargo bench -p waterfall-cli --no-run`); the lead measures on the idle machine.
+//! `cargo bench -p waterfall-cli --bench render`; `cargo test --benches` runs each once.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use waterfall_cli::render::water::WaterLook;
@@ -89,12 +93,25 @@ fn bench(c: &mut Criterion) {
         cloud: Some(plume([40, 30, 80], 1.2)),
         ..sheet(3000)
     };
-    let mut g = c.benchmark_group("frame");
-    g.sample_size(10);
-    g.bench_function("default_run_1280x720", |b| {
-        b.iter(|| render(&camera(1280, 720), &env, &frame, &settings).unwrap())
-    });
-    g.finish();
+    let stats = render(&camera(1280, 720), &env, &frame, &settings)
+        .unwrap()
+        .stats;
+    eprintln!(
+        "frame 1280x720: {} streaks, {} fragments, {} march samples, {} light samples",
+        stats.streaks, stats.fragments, stats.march_samples, stats.light_samples
+    );
+    for (group, count) in [
+        ("frame_per_streak", stats.streaks),
+        ("frame_per_march_sample", stats.march_samples),
+    ] {
+        let mut g = c.benchmark_group(group);
+        g.sample_size(10);
+        g.throughput(Throughput::Elements(count.max(1)));
+        g.bench_function("1280x720", |b| {
+            b.iter(|| render(&camera(1280, 720), &env, &frame, &settings).unwrap())
+        });
+        g.finish();
+    }
 }
 
 criterion_group!(benches, bench);

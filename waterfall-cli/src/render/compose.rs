@@ -90,11 +90,9 @@ pub fn side_by_side(panels: &[(&RgbImage, &str)]) -> Result<RgbImage, RenderErro
 /// Writes an animated GIF of `frames` (each downscaled to at most `max_width` pixels wide),
 /// `delay_ms` per frame, looping forever.
 ///
-/// The frames are quantised and compressed in parallel, each into a GIF of its own, and
-/// spliced: the first whole but for its trailer (it holds the screen and the loop), then
-/// every other's frame block (its header and trailer dropped). Every frame has its own
-/// palette, so the file is the one a sequential encoder writes, byte for byte; when the
-/// headers differ (frames of different sizes) it is written sequentially.
+/// The frames are quantised and compressed in parallel, each into a GIF of its own
+/// ([`gif_part`]), and spliced ([`splice_gif`]); when the headers differ (frames of different
+/// sizes) the file is written sequentially.
 pub fn write_gif(
     path: &Path,
     frames: &[RgbImage],
@@ -109,43 +107,10 @@ pub fn write_gif(
     let parts: Vec<Vec<u8>> = frames
         .par_iter()
         .enumerate()
-        .map(|(k, f)| {
-            let mut buf = Vec::new();
-            encode_gif(
-                &mut buf,
-                std::slice::from_ref(f),
-                max_width,
-                delay_ms,
-                k == 0,
-            )?;
-            Ok(buf)
-        })
+        .map(|(k, f)| gif_part(f, max_width, delay_ms, k == 0))
         .collect::<Result<_, String>>()
         .map_err(io)?;
-    let header = |p: &[u8]| -> Option<usize> {
-        // "GIF89a", the logical screen (7 bytes), then the global table when its flag is set.
-        let flags = *p.get(10)?;
-        let table = if flags & 0x80 != 0 {
-            3 << ((flags & 7) + 1)
-        } else {
-            0
-        };
-        (p.len() > 13 + table && p.last() == Some(&0x3B)).then_some(13 + table)
-    };
-    let spliced = parts.first().and_then(|first| {
-        let n = header(first)?;
-        let mut out = Vec::with_capacity(parts.iter().map(Vec::len).sum());
-        out.extend_from_slice(&first[..first.len() - 1]);
-        for p in &parts[1..] {
-            if header(p)? != n || p[..n] != first[..n] {
-                return None;
-            }
-            out.extend_from_slice(&p[n..p.len() - 1]);
-        }
-        out.push(0x3B);
-        Some(out)
-    });
-    let bytes = match spliced {
+    let bytes = match splice_gif(&parts) {
         Some(b) => b,
         None => {
             let mut buf = Vec::new();
@@ -154,6 +119,56 @@ pub fn write_gif(
         }
     };
     std::fs::write(path, bytes).map_err(|e| io(e.to_string()))
+}
+
+/// One frame of a film as a GIF of its own (downscaled to at most `max_width` pixels wide,
+/// `delay_ms` long; `first`: with the loop-forever extension), for [`splice_gif`].
+pub fn gif_part(
+    frame: &RgbImage,
+    max_width: u32,
+    delay_ms: u32,
+    first: bool,
+) -> Result<Vec<u8>, String> {
+    let mut buf = Vec::new();
+    encode_gif(
+        &mut buf,
+        std::slice::from_ref(frame),
+        max_width,
+        delay_ms,
+        first,
+    )?;
+    Ok(buf)
+}
+
+/// The animated GIF of the one-frame GIFs `parts` ([`gif_part`], the first with the loop):
+/// the first whole but for its trailer (it holds the screen and the loop), then every
+/// other's frame block (its header and trailer dropped). Every frame has its own palette, so
+/// this is the file a sequential encoder writes, byte for byte. `None` when the parts'
+/// headers differ (frames of different sizes) or one is not a GIF.
+pub fn splice_gif(parts: &[Vec<u8>]) -> Option<Vec<u8>> {
+    let header = |p: &[u8]| -> Option<usize> {
+        // "GIF89a", the logical screen (7 bytes), then the global table when its flag is set.
+        let flags = *p.get(10)?;
+        let table = if flags & 0x80 != 0 {
+            3 << ((flags & 7) + 1)
+        } else {
+            0
+        };
+        (p.starts_with(b"GIF89a") && p.len() > 13 + table && p.last() == Some(&0x3B))
+            .then_some(13 + table)
+    };
+    let first = parts.first()?;
+    let n = header(first)?;
+    let mut out = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+    out.extend_from_slice(&first[..first.len() - 1]);
+    for p in &parts[1..] {
+        if header(p)? != n || p[..n] != first[..n] {
+            return None;
+        }
+        out.extend_from_slice(&p[n..p.len() - 1]);
+    }
+    out.push(0x3B);
+    Some(out)
 }
 
 /// Encodes `frames` as one GIF into `out` (looping forever when `repeat`).

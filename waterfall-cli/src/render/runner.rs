@@ -197,6 +197,9 @@ pub fn choose_camera(args: &RenderArgs, run: &Run) -> Result<Camera, RenderError
     Ok(camera)
 }
 
+/// A frame's report and, with `--movie`, its one-frame GIF ([`compose::gif_part`]).
+type FrameAndGif = (FrameReport, Option<Vec<u8>>);
+
 /// Renders every selected frame (in parallel), writes the PNGs, the comparisons, the films
 /// and `render.csv`; returns what it did.
 pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
@@ -264,8 +267,18 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
         }
         _ => None,
     };
-    // Each frame's picture for the GIF, shrunk where it was rendered (in parallel).
-    let reports: Vec<Result<(FrameReport, Option<image::RgbImage>), RenderError>> = indices
+    let real_fps = if g.frame_interval > 0.0 {
+        1.0 / (g.frame_interval * args.every as f64)
+    } else {
+        10.0
+    };
+    let fps = args.fps.unwrap_or(real_fps);
+    let gif = out.join("film.gif");
+    let delay = (1000.0 / fps).round().max(20.0) as u32;
+    // Each frame's picture for the GIF, shrunk and encoded where it was rendered (in
+    // parallel), as a one-frame GIF spliced into the film at the end.
+    let first = indices.first().copied();
+    let reports: Vec<Result<FrameAndGif, RenderError>> = indices
         .par_iter()
         .map(|&i| {
             let t0 = Instant::now();
@@ -313,7 +326,22 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
                     args.small,
                 )?;
             }
-            let thumb = args.movie.then(|| film::shrink(&rgb, GIF_WIDTH));
+            let thumb = if args.movie {
+                Some(
+                    compose::gif_part(
+                        &film::shrink(&rgb, GIF_WIDTH),
+                        GIF_WIDTH,
+                        delay,
+                        Some(i) == first,
+                    )
+                    .map_err(|e| RenderError::Io {
+                        path: gif.clone(),
+                        message: e,
+                    })?,
+                )
+            } else {
+                None
+            };
             Ok((
                 FrameReport {
                     number,
@@ -328,7 +356,7 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
             ))
         })
         .collect();
-    let (frames, thumbs): (Vec<FrameReport>, Vec<Option<image::RgbImage>>) = reports
+    let (frames, thumbs): (Vec<FrameReport>, Vec<Option<Vec<u8>>>) = reports
         .into_iter()
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
@@ -340,16 +368,14 @@ pub fn run_typed(args: &RenderArgs) -> Result<RenderSummary, RenderError> {
             .iter()
             .map(|f| out.join(format!("frame_{:06}.png", f.number)))
             .collect();
-        let real_fps = if g.frame_interval > 0.0 {
-            1.0 / (g.frame_interval * args.every as f64)
-        } else {
-            10.0
+        let parts: Vec<Vec<u8>> = thumbs.into_iter().flatten().collect();
+        let io = |message: String| RenderError::Io {
+            path: gif.clone(),
+            message,
         };
-        let fps = args.fps.unwrap_or(real_fps);
-        let gif = out.join("film.gif");
-        let delay = (1000.0 / fps).round().max(20.0) as u32;
-        let thumbs: Vec<image::RgbImage> = thumbs.into_iter().flatten().collect();
-        compose::write_gif(&gif, &thumbs, GIF_WIDTH, delay)?;
+        let bytes =
+            compose::splice_gif(&parts).ok_or_else(|| io("frames of different sizes".into()))?;
+        std::fs::write(&gif, bytes).map_err(|e| io(e.to_string()))?;
         films.push(gif);
         if let Some(enc) = film::detect_encoder() {
             films.push(film::write_video(&out.join("film"), &files, fps, &enc)?);

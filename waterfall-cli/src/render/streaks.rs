@@ -225,9 +225,30 @@ pub(crate) fn splat(
         let x0 = s.bbox[0].max(0) as usize;
         let x1 = (s.bbox[1].min(w as isize)).max(0) as usize;
         let r2 = s.r * s.r;
+        let len = s.ell + s.sweep;
         for y in y0..y1 {
-            for x in x0..x1 {
-                let q = [x as f64 + 0.5 - s.a[0], y as f64 + 0.5 - s.a[1]];
+            // The columns of the row where the streak can be: |across| < r and along in
+            // [−r, ℓ + D + r], both linear in x; one pixel of margin each side, the exact tests
+            // below decide.
+            let qy = y as f64 + 0.5 - s.a[1];
+            let (mut xa, mut xb) = (x0 as f64, x1 as f64);
+            let mut clip = |lo: f64, hi: f64, slope: f64| {
+                let (p, q) = (lo / slope, hi / slope);
+                xa = xa.max(p.min(q) + s.a[0] - 1.5);
+                xb = xb.min(p.max(q) + s.a[0] + 0.5);
+            };
+            if s.u[1].abs() > 1e-3 {
+                // across = (x + ½ − a_x) u_y − q_y u_x
+                clip(qy * s.u[0] - s.r, qy * s.u[0] + s.r, s.u[1]);
+            }
+            if s.u[0].abs() > 1e-3 {
+                // along = (x + ½ − a_x) u_x + q_y u_y
+                clip(-s.r - qy * s.u[1], len + s.r - qy * s.u[1], s.u[0]);
+            }
+            let xs = xa.floor().max(x0 as f64) as usize;
+            let xe = xb.ceil().min(x1 as f64) as usize;
+            for x in xs..xe {
+                let q = [x as f64 + 0.5 - s.a[0], qy];
                 let along = q[0] * s.u[0] + q[1] * s.u[1];
                 let across = q[0] * s.u[1] - q[1] * s.u[0];
                 let d2 = across * across;
