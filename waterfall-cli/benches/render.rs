@@ -10,12 +10,13 @@
 //!   (both counted by the renderer and printed), so the cost per streak and per sample of a
 //!   whole frame shows, and how the renderer scales with the scene.
 //!
-//! `cargo bench -p waterfall-cli --bench render`; `cargo test --benches` runs each once.
+//! Each frame is drawn over a background ray-cast once ([`Backdrop`]), as `waterfall render`
+//! draws a run's frames. `cargo bench -p waterfall-cli --bench render`; `cargo test --benches` runs each once.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use waterfall_cli::render::water::WaterLook;
 use waterfall_cli::render::{
-    Camera, DensityGrid, Environment, Frame, ParticleClass, RenderSettings, render,
+    Backdrop, Camera, DensityGrid, Environment, Frame, ParticleClass, RenderSettings, render_on,
 };
 
 fn camera(width: u32, height: u32) -> Camera {
@@ -62,12 +63,15 @@ fn plume(cells: [usize; 3], h: f64) -> DensityGrid {
 fn bench(c: &mut Criterion) {
     let env = Environment::default();
     let settings = RenderSettings::default();
+    // As `waterfall render` does: the background ray-cast once, every frame drawn over it.
+    let small = Backdrop::new(&camera(640, 360), &env, &settings).unwrap();
+    let large = Backdrop::new(&camera(1280, 720), &env, &settings).unwrap();
     let mut g = c.benchmark_group("water");
     for n in [1_000usize, 10_000, 100_000] {
         let frame = sheet(n);
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::from_parameter(n), &frame, |b, f| {
-            b.iter(|| render(&camera(640, 360), &env, f, &settings).unwrap())
+            b.iter(|| render_on(&small, f, &settings).unwrap())
         });
     }
     g.finish();
@@ -79,13 +83,13 @@ fn bench(c: &mut Criterion) {
             cloud: Some(plume([n, n, n], h)),
             ..Frame::default()
         };
-        let samples = render(&camera(640, 360), &env, &frame, &settings)
+        let samples = render_on(&small, &frame, &settings)
             .unwrap()
             .stats
             .march_samples;
         g.throughput(Throughput::Elements(samples.max(1)));
         g.bench_with_input(BenchmarkId::from_parameter(n), &frame, |b, f| {
-            b.iter(|| render(&camera(640, 360), &env, f, &settings).unwrap())
+            b.iter(|| render_on(&small, f, &settings).unwrap())
         });
     }
     g.finish();
@@ -93,9 +97,7 @@ fn bench(c: &mut Criterion) {
         cloud: Some(plume([40, 30, 80], 1.2)),
         ..sheet(3000)
     };
-    let stats = render(&camera(1280, 720), &env, &frame, &settings)
-        .unwrap()
-        .stats;
+    let stats = render_on(&large, &frame, &settings).unwrap().stats;
     eprintln!(
         "frame 1280x720: {} streaks, {} fragments, {} march samples, {} light samples",
         stats.streaks, stats.fragments, stats.march_samples, stats.light_samples
@@ -108,7 +110,7 @@ fn bench(c: &mut Criterion) {
         g.sample_size(10);
         g.throughput(Throughput::Elements(count.max(1)));
         g.bench_function("1280x720", |b| {
-            b.iter(|| render(&camera(1280, 720), &env, &frame, &settings).unwrap())
+            b.iter(|| render_on(&large, &frame, &settings).unwrap())
         });
         g.finish();
     }
