@@ -26,7 +26,7 @@
 //! kept in a small process-wide cache ([`for_step`]), so that a run with a constant step builds
 //! one.
 
-use std::sync::{Arc, LazyLock, Mutex};
+use std::sync::{Arc, LazyLock, Mutex, OnceLock};
 
 use crate::drag::{Drag, DragLaw, Morrison};
 use crate::integrator::Integrator;
@@ -75,13 +75,15 @@ fn uncapped(re: f64, w: f64) -> (f64, f64) {
     (g * f, h * f + g * DEFORM * 2.0 * y)
 }
 
-/// The per-step constants the table depends on, in `f64`: h, 3μ/(4ρ_p), ρ_a/μ, μ²/(σ ρ_a).
+/// The per-step constants the table depends on, in `f64`: h, 3μ/(4ρ_p), ρ_a/μ, μ²/(σ ρ_a)
+/// (of the background air), and μ²/σ (for the [`DensityTable`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Key {
     pub(crate) h: f64,
     pub(crate) ca: f64,
     pub(crate) cb: f64,
     pub(crate) cw: f64,
+    pub(crate) cwr: f64,
 }
 
 impl Key {
@@ -91,6 +93,17 @@ impl Key {
             ca: to_f64(c.ca),
             cb: to_f64(c.cb),
             cw: to_f64(c.cw_bg),
+            cwr: to_f64(c.cw),
+        }
+    }
+
+    /// The key of a node of the [`DensityTable`]: the background's β scale (so that the
+    /// table's r is r_eff = r ρ_a/ρ_bg, Re_r = cb D r_eff) and the deformation scale of air of
+    /// density 1/`q`, μ² q/σ.
+    fn at_density(&self, q: f64) -> Self {
+        Self {
+            cw: self.cwr * q,
+            ..*self
         }
     }
 
@@ -252,9 +265,144 @@ impl<const BD: u32, const BR: u32, const CELLS: usize> Table<BD, BR, CELLS> {
     /// The bicubic of cell `k` of `cells` at (u, v).
     #[inline(always)]
     pub(crate) fn interpolate(cells: &[[f64; 16]; CELLS], k: u32, u: f64, v: f64) -> f64 {
-        let a = &cells[(k as usize).min(CELLS - 1)];
-        let row = |i: usize| a[4 * i] + v * (a[4 * i + 1] + v * (a[4 * i + 2] + v * a[4 * i + 3]));
-        row(0) + u * (row(1) + u * (row(2) + u * row(3)))
+        bicubic(&cells[(k as usize).min(CELLS - 1)], u, v)
+    }
+}
+
+/// The bicubic Σ a_ij u^i v^j, index 4 i + j.
+#[inline(always)]
+fn bicubic(a: &[f64; 16], u: f64, v: f64) -> f64 {
+    let row = |i: usize| a[4 * i] + v * (a[4 * i + 1] + v * (a[4 * i + 2] + v * a[4 * i + 3]));
+    row(0) + u * (row(1) + u * (row(2) + u * row(3)))
+}
+
+/// Lowest local air density (kg/m³) the [`DensityTable`] serves (excluded).
+pub(crate) const RHO_LO: f64 = 0.8;
+/// Its highest (included).
+pub(crate) const RHO_HI: f64 = 1.5;
+/// The band in q = 1/ρ_a (m³/kg): [1/[`RHO_HI`], 1/[`RHO_LO`]).
+const Q_LO: f64 = 1.0 / RHO_HI;
+const Q_HI: f64 = 1.0 / RHO_LO;
+/// Cells of the band, equal in q.
+pub(crate) const RHO_CELLS: usize = 7;
+/// Their width in q (m³/kg).
+const Q_STEP: f64 = (Q_HI - Q_LO) / RHO_CELLS as f64;
+/// Nodes in q: the band's and one beyond each end, for the cubic's four-node stencil.
+pub(crate) const RHO_NODES: usize = RHO_CELLS + 3;
+
+/// Node `m` in q = 1/ρ_a (m³/kg): node 1 is [`Q_LO`].
+fn q_node(m: usize) -> f64 {
+    Q_LO + (m as f64 - 1.0) * Q_STEP
+}
+
+/// The cells of a [`DensityTable`]: per cell of (D, r), the bicubics of the [`RHO_NODES`]
+/// nodes in ρ_a.
+pub(crate) type DensityCells = [[[f64; 16]; RHO_NODES]; cells(BD, BR)];
+
+/// C* (D, r_eff, ρ_a) for air of a local density [`RHO_LO`] < ρ_a ≤ [`RHO_HI`]: the law
+/// depends on ρ_a through Re_r = (ρ_a/μ) D r and the deformation's We/Re² = μ²/(σ ρ_a D), so
+/// with r_eff = r ρ_a/ρ_bg (the background's Re_r) ρ_a enters only the deformation, through
+/// We/Re² ∝ q = 1/ρ_a — linearly in the factor 1 + 2.632 Re² We/(24 Re²) at a given Re. The
+/// third axis is therefore q: per node q_m, a [`SlipTable`] in (D, r_eff) for air of density
+/// 1/q_m ([`RHO_CELLS`] equal cells of q over the band); between them the cubic Lagrange
+/// interpolant of the four nearest nodes (two on each side). Stored cell-major, so that a
+/// lookup reads four adjacent 128-byte cells.
+pub(crate) struct DensityTable {
+    cells: Box<DensityCells>,
+}
+
+impl DensityTable {
+    /// Builds the table for `key` (the background's key).
+    fn new(key: &Key) -> Self {
+        let nodes: Vec<SlipTable> = (0..RHO_NODES)
+            .map(|m| SlipTable::new(&key.at_density(q_node(m))))
+            .collect();
+        let mut cells = vec![[[0.0; 16]; RHO_NODES]; cells(BD, BR)];
+        for (k, cell) in cells.iter_mut().enumerate() {
+            for (m, t) in nodes.iter().enumerate() {
+                cell[m] = t.cells[k];
+            }
+        }
+        let cells: Box<DensityCells> = cells
+            .into_boxed_slice()
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("cells(BD, BR) cells"));
+        Self { cells }
+    }
+
+    /// The cells, for a loop to hold the reference.
+    #[inline(always)]
+    pub(crate) fn cells(&self) -> &DensityCells {
+        &self.cells
+    }
+
+    /// The cell in q of a local density `rho`, the position x ∈ [0, 1) in it, and whether
+    /// `rho` is in the band (false for NaN). Branch-free.
+    #[inline(always)]
+    pub(crate) fn locate_rho(rho: f64) -> (u32, f64, bool) {
+        let q = 1.0 / rho;
+        let t = (q - Q_LO) * (1.0 / Q_STEP);
+        let inside = (Q_LO..Q_HI).contains(&q);
+        let k = (t as i32).clamp(0, RHO_CELLS as i32 - 1);
+        (k as u32, t - k as f64, inside)
+    }
+
+    /// C* at cell `k` of (D, r_eff), positions (u, v), cell `kr` in q and position `x` in it:
+    /// the cubic through nodes kr .. kr + 3 (x = 0 at node kr + 1).
+    #[inline(always)]
+    pub(crate) fn interpolate(
+        cells: &DensityCells,
+        k: u32,
+        u: f64,
+        v: f64,
+        kr: u32,
+        x: f64,
+    ) -> f64 {
+        let a = &cells[(k as usize).min(cells.len() - 1)];
+        let m = (kr as usize).min(RHO_CELLS - 1);
+        let p = |j: usize| bicubic(&a[m + j], u, v);
+        let (xm, x1, x2) = (x + 1.0, x - 1.0, x - 2.0);
+        let w0 = -(x * x1 * x2) * (1.0 / 6.0);
+        let w1 = xm * x1 * x2 * 0.5;
+        let w2 = -(xm * x * x2) * 0.5;
+        let w3 = xm * x * x1 * (1.0 / 6.0);
+        w0 * p(0) + w1 * p(1) + w2 * p(2) + w3 * p(3)
+    }
+
+    /// C* at diameter `d` (m), r_eff = r ρ_a/ρ_bg (m/s) and local density `rho` (kg/m³), and
+    /// whether the point is inside the table.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) fn eval(&self, d: f64, r_eff: f64, rho: f64) -> (f64, bool) {
+        let (k, u, v, inside) = SlipTable::locate(d, r_eff);
+        let (kr, x, in_rho) = Self::locate_rho(rho);
+        (
+            Self::interpolate(&self.cells, k, u, v, kr, x),
+            inside & in_rho,
+        )
+    }
+}
+
+/// The tables of one step: the background air's [`SlipTable`] and, built on first use by air
+/// with a local density, the [`DensityTable`].
+pub(crate) struct SlipTables {
+    key: Key,
+    /// The background air's table.
+    pub(crate) bg: SlipTable,
+    density: OnceLock<DensityTable>,
+}
+
+impl SlipTables {
+    fn new(key: &Key) -> Self {
+        Self {
+            key: *key,
+            bg: SlipTable::new(key),
+            density: OnceLock::new(),
+        }
+    }
+
+    /// The table for local densities (built on the first call, some 90 ms).
+    pub(crate) fn density(&self) -> &DensityTable {
+        self.density.get_or_init(|| DensityTable::new(&self.key))
     }
 }
 
@@ -278,7 +426,7 @@ pub(crate) fn below_cap(re_r: f64, w: f64) -> bool {
 /// The tables built so far (most recent first), at most [`CACHE`].
 static TABLES: LazyLock<Mutex<Cache>> = LazyLock::new(|| Mutex::new(Vec::new()));
 /// Tables by key, most recent first.
-type Cache = Vec<(Key, Arc<SlipTable>)>;
+type Cache = Vec<(Key, Arc<SlipTables>)>;
 /// Tables kept.
 const CACHE: usize = 4;
 
@@ -289,7 +437,7 @@ pub(crate) fn for_step<T: Real>(
     model: &Model<T>,
     integ: Integrator,
     c: &Consts<T>,
-) -> Option<Arc<SlipTable>> {
+) -> Option<Arc<SlipTables>> {
     if integ != Integrator::ExponentialMidpoint {
         return None;
     }
@@ -305,7 +453,7 @@ pub(crate) fn for_step<T: Real>(
         tables.insert(0, t);
         return Some(table);
     }
-    let table = Arc::new(SlipTable::new(&key));
+    let table = Arc::new(SlipTables::new(&key));
     tables.insert(0, (key, table.clone()));
     tables.truncate(CACHE);
     Some(table)
@@ -400,6 +548,104 @@ mod tests {
             }
             println!("h = {h:e}: worst relative error of C* {e:e}");
             assert!(e <= SlipTable::MAX_RELATIVE_ERROR, "h = {h:e}: {e:e}");
+        }
+    }
+
+    /// The exact solve's C* in air of local density `rho`, as the Newton path computes it (the
+    /// scales of `AirSample`: ρ_a/μ = ρ_a · (1/μ), We/Re² D = (μ²/σ)/ρ_a).
+    fn exact_at(c: &Consts<f64>, d: f64, r: f64, rho: f64) -> f64 {
+        let law = crate::DeformedDrop::new(Morrison);
+        let ha = c.dt * 0.5 * c.ca / (d * d);
+        let (beta, w) = (rho * c.inv_mu * d, c.cw / rho / d);
+        let s = newton_implicit(|re| law.cd_re(re, w), r, ha, beta);
+        law.cd_re(beta * s, w).0
+    }
+
+    /// The density table at half steps h = 0.05 ms to 50 ms: C* within
+    /// [`SlipTable::MAX_RELATIVE_ERROR`] of the exact Newton solve at local densities across the
+    /// band 0.8–1.5 kg/m³ — every node, every quarter of every cell (in q = 1/ρ_a), the band's
+    /// ends (and next to them) — over a 90 × 90 log-spaced sweep of (D, r) below the cap, with every
+    /// octave boundary of D and of r at 9 points per octave of the other.
+    #[test]
+    fn density_table_within_its_stated_bound() {
+        let model = Model::<f64>::water_in_air(Drag::spray_default());
+        let mut rhos = vec![RHO_LO.next_up(), RHO_HI, RHO_HI.next_down()];
+        for m in 0..RHO_CELLS * 4 {
+            rhos.push(1.0 / (Q_LO + m as f64 * Q_STEP / 4.0));
+        }
+        let n = 90;
+        let mut pairs = Vec::new();
+        for i in 0..n {
+            let d = 2f64.powf(LOG2_D_MIN as f64 + D_OCTAVES as f64 * (i as f64 + 0.37) / n as f64);
+            for j in 0..n {
+                let r =
+                    2f64.powf(LOG2_R_MIN as f64 + R_OCTAVES as f64 * (j as f64 + 0.61) / n as f64);
+                pairs.push((d, r));
+            }
+        }
+        for e in 0..=D_OCTAVES as i32 {
+            let d = 2f64.powi(LOG2_D_MIN + e);
+            for j in 0..R_OCTAVES * 9 {
+                let r = 2f64.powf(LOG2_R_MIN as f64 + (j as f64 + 0.5) / 9.0);
+                pairs.extend([(d.next_down(), r), (d, r)]);
+            }
+        }
+        for e in 0..=R_OCTAVES as i32 {
+            let r = 2f64.powi(LOG2_R_MIN + e);
+            for i in 0..D_OCTAVES * 9 {
+                let d = 2f64.powf(LOG2_D_MIN as f64 + (i as f64 + 0.5) / 9.0);
+                pairs.extend([(d, r.next_down()), (d, r)]);
+            }
+        }
+        for h in [5e-5, 5e-4, 5e-3, 5e-2] {
+            let c = Consts::new(&model, 2.0 * h);
+            let k = Key::new(&c);
+            let t = DensityTable::new(&k);
+            let mut worst = (0.0, 0.0, 0.0, 0.0);
+            let mut count = 0usize;
+            for &rho in &rhos {
+                for &(d, r) in &pairs {
+                    let (bs, w) = (rho * c.inv_mu, c.cw / rho);
+                    let r_eff = r * (bs / c.cb);
+                    if !below_cap(bs * d * r, w / d) {
+                        continue;
+                    }
+                    let (cs, inside) = t.eval(d, r_eff, rho);
+                    if !inside {
+                        continue;
+                    }
+                    count += 1;
+                    let e = (cs / exact_at(&c, d, r, rho) - 1.0).abs();
+                    if e > worst.0 {
+                        worst = (e, d, r, rho);
+                    }
+                }
+            }
+            println!("h = {h:e}: {count} points, worst relative error of C* {worst:?}");
+            assert!(count > rhos.len() * pairs.len() / 3);
+            assert!(
+                worst.0 <= SlipTable::MAX_RELATIVE_ERROR,
+                "h = {h:e}: {worst:?}"
+            );
+        }
+    }
+
+    /// The band of the density table, and NaN outside it.
+    #[test]
+    fn density_band_is_reported() {
+        for rho in [RHO_LO.next_up(), 1.0, 1.2, RHO_HI] {
+            assert!(DensityTable::locate_rho(rho).2, "{rho}");
+        }
+        for rho in [
+            RHO_LO,
+            RHO_HI.next_up(),
+            0.0,
+            -1.0,
+            2.0,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            assert!(!DensityTable::locate_rho(rho).2, "{rho}");
         }
     }
 

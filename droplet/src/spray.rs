@@ -11,7 +11,7 @@ use crate::integrator::Integrator;
 use crate::model::Model;
 use crate::real::{Real, to_f64};
 use crate::sample::Consts;
-use crate::slip::{SlipTable, for_step};
+use crate::slip::{SlipTables, for_step};
 use crate::stepping::{BLOCK, Scratch, step_slices};
 
 /// The field named by the error for a bad parcel weight.
@@ -467,7 +467,7 @@ impl<T: Real> Spray<T> {
 
 /// The parallel loop, specialised for one drag law and one integrator: fixed chunks of
 /// [`CHUNK`] drops per rayon task, each stepped block by block with its own scratch; `slip`
-/// is the step's [`SlipTable`], if it has one.
+/// is the step's [`SlipTables`], if it has one.
 #[allow(clippy::too_many_arguments)]
 fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     integ: Integrator,
@@ -477,7 +477,7 @@ fn run<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     pos: &mut [Vector3<T>],
     vel: &mut [Vector3<T>],
     diam: &[T],
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Result<(), DropletError> {
     let arch = pulp::Arch::new();
     pos.par_chunks_mut(CHUNK)
@@ -505,7 +505,7 @@ struct StepOp<'a, T: Real, L: ?Sized, A> {
     xs: &'a mut [Vector3<T>],
     vs: &'a mut [Vector3<T>],
     ds: &'a [T],
-    slip: Option<&'a SlipTable>,
+    slip: Option<&'a SlipTables>,
 }
 
 impl<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>> pulp::WithSimd for StepOp<'_, T, L, A> {
@@ -542,7 +542,7 @@ fn run_exchange<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>>(
     diam: &[T],
     dv: &mut [Vector3<T>],
     k: &mut [T],
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Result<(), DropletError> {
     pos.par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))

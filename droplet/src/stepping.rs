@@ -29,7 +29,7 @@ use crate::model::Model;
 use crate::phi::phi12_fast;
 use crate::real::{Real, lit, to_f64};
 use crate::sample::{AirLanes, AirSample, Consts, Vec3Lanes, get, get4, set, set4};
-use crate::slip::{SlipTable, below_cap, for_step};
+use crate::slip::{DensityCells, DensityTable, SlipTable, SlipTables, below_cap, for_step};
 use crate::solve::NewtonState;
 
 /// Lanes per block in the parallel loop (a block's scratch stays in the L1 cache).
@@ -87,7 +87,7 @@ pub(crate) fn step_slices<
     diam: &[T],
     s: &mut Scratch<T, N>,
     sink: &mut S,
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Result<(), DropletError> {
     for (b, ((xs, vs), ds)) in pos
         .chunks_mut(N)
@@ -163,7 +163,7 @@ fn uniform_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, co
     vs: &mut [Vector3<T>],
     sink: &mut S,
     base: usize,
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Result<(), (usize, DropletError)> {
     let n = xs.len().min(vs.len()).min(N);
     if n == 0 {
@@ -256,7 +256,7 @@ fn split_block<T: Real, L: DragLaw<T> + ?Sized, A: AirField<T>, S: Sink<T>, cons
     vs: &mut [Vector3<T>],
     sink: &mut S,
     base: usize,
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Result<(), (usize, DropletError)> {
     let n = xs.len().min(vs.len()).min(N);
     let ok0 = s.a0.sample(c, air, &s.x, n);
@@ -339,7 +339,7 @@ fn predict<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     s: &mut Scratch<T, N>,
     n: usize,
     air: F,
-    slip: Option<&SlipTable>,
+    slip: Option<&SlipTables>,
 ) -> Option<([bool; N], bool)>
 where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
@@ -426,10 +426,12 @@ where
     None
 }
 
-/// [`predict`] with the table `t`: one loop over the lanes, each a lookup of C* at (D, |b|)
-/// (no branch), then the lanes outside the table (D or |b| out of its range, the deformation's
-/// cap reachable, or a local air density that is not the background's) solved by
-/// [`em_predict`] as without a table.
+/// [`predict`] with the tables `t`: one loop over the lanes, each a lookup of C* at (D, |b|)
+/// (no branch) — in the background air's table, or, for a lane whose air has a local density
+/// in the [`DensityTable`]'s band, in that table at (D, |b| ρ_a/ρ_bg, ρ_a) — then the lanes
+/// outside the tables (D or |b| out of range, the deformation's cap reachable, or a local
+/// density outside the band) solved by [`em_predict`] as without a table. Which table a lane
+/// uses depends on its own air alone, so its result does not depend on the block.
 #[inline(always)]
 fn predict_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     law: &L,
@@ -437,39 +439,78 @@ fn predict_from_table<T: Real, L: DragLaw<T> + ?Sized, const N: usize, F>(
     s: &mut Scratch<T, N>,
     n: usize,
     air: F,
-    t: &SlipTable,
+    t: &SlipTables,
 ) -> ([bool; N], bool)
 where
     F: Fn(&Scratch<T, N>, usize) -> AirSample<T>,
 {
     let n = n.min(N);
-    let cells = t.cells();
+    let cells = t.bg.cells();
     let h = c.dt * lit(0.5);
     let z = [T::zero(); N];
     let (mut b, mut alpha) = ([z; 3], z);
     let (mut cell, mut u, mut v) = ([0u32; N], [0f64; N], [0f64; N]);
     let mut ok = [false; N];
     let mut all_ok = true;
-    // Three loops: the slip and the cell (integer and float arithmetic on the lanes), the
-    // lookup (16 gathers a lane), the midpoint.
+    // Whether a lane's air is the background's (the only case before the density table).
+    let mut bg = [true; N];
+    let mut all_bg = true;
     for i in 0..n {
-        let d = s.d[i];
-        let inv_d = T::one() / d;
         let a = air(s, i);
-        let (bi, r, sc) = em_slip(c, get(&s.v, i), d, inv_d, &a);
-        let (k, ui, vi, inside) = SlipTable::locate(to_f64(d), to_f64(r));
-        let good = inside
-            & below_cap(to_f64(sc.beta * r), to_f64(sc.we_per_re2))
-            & (a.bs == c.cb)
-            & (a.w == c.cw_bg);
-        ok[i] = good;
-        all_ok &= good;
-        set(&mut b, i, bi);
-        (s.inv_d[i], alpha[i]) = (inv_d, sc.alpha);
-        (cell[i], u[i], v[i]) = (k, ui, vi);
+        bg[i] = (a.bs == c.cb) & (a.w == c.cw_bg);
+        all_bg &= bg[i];
     }
     let mut cs = [0f64; N];
-    interpolate_lanes(cells, &cell, &u, &v, &mut cs, n);
+    if all_bg {
+        // Three loops: the slip and the cell (integer and float arithmetic on the lanes), the
+        // lookup (16 gathers a lane), the midpoint.
+        for i in 0..n {
+            let d = s.d[i];
+            let inv_d = T::one() / d;
+            let a = air(s, i);
+            let (bi, r, sc) = em_slip(c, get(&s.v, i), d, inv_d, &a);
+            let (k, ui, vi, inside) = SlipTable::locate(to_f64(d), to_f64(r));
+            let good = inside & below_cap(to_f64(sc.beta * r), to_f64(sc.we_per_re2));
+            ok[i] = good;
+            all_ok &= good;
+            set(&mut b, i, bi);
+            (s.inv_d[i], alpha[i]) = (inv_d, sc.alpha);
+            (cell[i], u[i], v[i]) = (k, ui, vi);
+        }
+        interpolate_lanes(cells, &cell, &u, &v, &mut cs, n);
+    } else {
+        let dcells = t.density().cells();
+        let (mut kr, mut xr) = ([0u32; N], [0f64; N]);
+        let mut any_bg = false;
+        for i in 0..n {
+            let d = s.d[i];
+            let inv_d = T::one() / d;
+            let a = air(s, i);
+            let (bi, r, sc) = em_slip(c, get(&s.v, i), d, inv_d, &a);
+            // The background's Re_r at r_eff: r_eff = r (ρ_a/μ)/(ρ_bg/μ).
+            let r_eff = to_f64(r) * (to_f64(a.bs) / to_f64(c.cb));
+            let rl = if bg[i] { to_f64(r) } else { r_eff };
+            let (k, ui, vi, inside) = SlipTable::locate(to_f64(d), rl);
+            let (ki, xi, in_rho) = DensityTable::locate_rho(to_f64(a.rho));
+            let good =
+                inside & below_cap(to_f64(sc.beta * r), to_f64(sc.we_per_re2)) & (bg[i] | in_rho);
+            ok[i] = good;
+            all_ok &= good;
+            any_bg |= bg[i];
+            set(&mut b, i, bi);
+            (s.inv_d[i], alpha[i]) = (inv_d, sc.alpha);
+            (cell[i], u[i], v[i]) = (k, ui, vi);
+            (kr[i], xr[i]) = (ki, xi);
+        }
+        interpolate_density_lanes(dcells, &cell, &u, &v, &kr, &xr, &mut cs, n);
+        if any_bg {
+            let mut cb = [0f64; N];
+            interpolate_lanes(cells, &cell, &u, &v, &mut cb, n);
+            for i in 0..n {
+                cs[i] = if bg[i] { cb[i] } else { cs[i] };
+            }
+        }
+    }
     for i in 0..n {
         let ki = alpha[i] * lit::<T>(cs[i]);
         let (xm, vm) = em_finish(
@@ -495,6 +536,25 @@ where
         }
     }
     (ok, all_ok)
+}
+
+/// The [`DensityTable`]'s C* for lanes `0..n` (cells and positions in (D, r_eff) and in ρ_a);
+/// out of line, as [`interpolate_lanes`].
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn interpolate_density_lanes<const N: usize>(
+    cells: &DensityCells,
+    cell: &[u32; N],
+    u: &[f64; N],
+    v: &[f64; N],
+    kr: &[u32; N],
+    xr: &[f64; N],
+    cs: &mut [f64; N],
+    n: usize,
+) {
+    for i in 0..n.min(N) {
+        cs[i] = DensityTable::interpolate(cells, cell[i], u[i], v[i], kr[i], xr[i]);
+    }
 }
 
 /// The table's C* at the cells `cell` and positions (`u`, `v`) of lanes `0..n`. Not inlined,

@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use waterfall_droplet::nalgebra::Vector3;
 use waterfall_droplet::{
-    DeformedDrop, Drag, DragLaw, Integrator, Morrison, MorrisonTable, NewDrop, Spray, StillAir,
+    AirField, AirFns, DeformedDrop, Drag, DragLaw, Integrator, Morrison, MorrisonTable, NewDrop,
+    Spray, StillAir,
 };
 
 use super::water;
@@ -192,7 +193,8 @@ fn spray_default_tracks_the_exact_deformed_morrison_law() {
 }
 
 /// 60,000 drops (15 chunks of 4,096, so the work is split among threads) stepped with 1, 2 and
-/// 3 rayon threads, in still air and in a varying wind, with `step` and `step_exchange`: the
+/// 3 rayon threads, in still air, in a varying wind and in a varying wind with a local density
+/// (the density table), with `step` and `step_exchange`: the
 /// states and the exchange are bit-identical (each drop's arithmetic does not depend on which
 /// thread or chunk runs it, and the runtime-dispatched SIMD path is chosen per CPU, not per
 /// thread).
@@ -207,11 +209,12 @@ fn results_are_bit_identical_across_thread_counts() {
         pool.install(|| {
             let mut s = many_drops(Drag::spray_default(), 60_000);
             let mut ex = waterfall_droplet::Exchange::new();
+            let dense = dense_air(0.05);
             for k in 0..6 {
-                if k % 2 == 0 {
-                    s.step(&StillAir, 1e-3).unwrap();
-                } else {
-                    s.step_exchange(&wind, 1e-3, &mut ex).unwrap();
+                match k % 3 {
+                    0 => drop(s.step(&StillAir, 1e-3).unwrap()),
+                    1 => s.step_exchange(&wind, 1e-3, &mut ex).unwrap(),
+                    _ => s.step_exchange(&dense, 1e-3, &mut ex).unwrap(),
                 }
             }
             (s.positions().to_vec(), s.velocities().to_vec(), ex)
@@ -266,4 +269,108 @@ fn slip_table_falls_back_to_the_newton_path_outside_its_range() {
         assert_ne!(a, b, "inside the table, wind: {windy}");
         assert!((a.1 - b.1).norm() < 1e-5 * b.1.norm(), "{a:?} {b:?}");
     }
+}
+
+/// A wind with a local density 1.2 kg/m³ + `amp` · (a smooth variation with position), as the
+/// coupled cloud grid returns one.
+fn dense_air(amp: f64) -> impl AirField<f64> {
+    AirFns {
+        velocity: |x: &Vector3<f64>| Vector3::new((3.0 * x.y).sin() * 5.0, x.x * 2.0, -x.z),
+        density: move |x: &Vector3<f64>| 1.2 + amp * (2.0 * x.x + x.z).sin(),
+    }
+}
+
+/// Air of one density everywhere, sampled once per block (`is_uniform`).
+struct UniformDense(f64);
+
+impl AirField<f64> for UniformDense {
+    fn velocity(&self, _: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::zeros()
+    }
+    fn density(&self, _: &Vector3<f64>) -> Option<f64> {
+        Some(self.0)
+    }
+    fn is_uniform(&self) -> bool {
+        true
+    }
+}
+
+/// In air with a local density inside the density table's band (0.8–1.5 kg/m³: a varying field
+/// of 1.2 ± 0.05 kg/m³ and ± 0.25 kg/m³, and uniform air of 0.85 and 1.45 kg/m³),
+/// `Drag::spray_default` against the exact deformed Morrison law: 200 steps of 1 ms of the
+/// 4,000 drops within 10⁻⁵ relative in velocity (the table's stated bound on C*), as in still air.
+#[test]
+fn spray_default_tracks_the_exact_law_in_air_of_a_local_density() {
+    let compare = |step: &dyn Fn(&mut Spray<f64>), what: &str| {
+        let (mut a, mut b) = (
+            drops(Drag::spray_default()),
+            drops(Drag::deformed(Drag::Morrison)),
+        );
+        for _ in 0..200 {
+            step(&mut a);
+            step(&mut b);
+        }
+        let worst = a
+            .velocities()
+            .iter()
+            .zip(b.velocities())
+            .map(|(x, y)| (x - y).norm() / y.norm())
+            .fold(0.0, f64::max);
+        println!("{what}: spray_default vs exact deformed Morrison after 200 steps: {worst:e}");
+        assert!(worst < 1e-5, "{what}: {worst:e}");
+    };
+    for amp in [0.05, 0.25] {
+        let air = dense_air(amp);
+        compare(
+            &|s| drop(s.step(&air, 1e-3).unwrap()),
+            &format!("1.2 ± {amp}"),
+        );
+    }
+    for rho in [0.85, 1.45] {
+        let air = UniformDense(rho);
+        compare(
+            &|s| drop(s.step(&air, 1e-3).unwrap()),
+            &format!("uniform {rho}"),
+        );
+    }
+}
+
+/// With a local density outside the density table's band (0.5, 0.8, 1.6 and 3 kg/m³, varying
+/// and uniform), `Drag::spray_default`'s step takes the Newton path: the bits of the same law
+/// given as a `Custom` one (no table), for all 4,000 drops over 5 steps, with `step` and
+/// `step_exchange`; inside the band it does not (the test can tell the paths apart).
+#[test]
+fn density_table_falls_back_to_the_newton_path_outside_its_band() {
+    let newton = || Drag::Custom(Arc::new(DeformedDrop::new(MorrisonTable::new())));
+    let run = |law: Drag<f64>,
+               air: &dyn Fn(&mut Spray<f64>, &mut waterfall_droplet::Exchange<f64>)| {
+        let mut s = drops(law);
+        let mut ex = waterfall_droplet::Exchange::new();
+        for _ in 0..5 {
+            air(&mut s, &mut ex);
+        }
+        (s.positions().to_vec(), s.velocities().to_vec(), ex)
+    };
+    for base in [0.5, 0.8, 1.6, 3.0] {
+        let varying = AirFns {
+            velocity: |x: &Vector3<f64>| Vector3::new((3.0 * x.y).sin() * 5.0, x.x * 2.0, -x.z),
+            // 0.8 itself is outside (the band is 0.8 < ρ_a ≤ 1.5); stay on the outside.
+            density: move |x: &Vector3<f64>| {
+                base + if base < 1.0 { -0.05 } else { 0.05 } * (2.0 * x.x + x.z).sin().abs()
+            },
+        };
+        let step = |s: &mut Spray<f64>, ex: &mut waterfall_droplet::Exchange<f64>| {
+            s.step_exchange(&varying, 1e-3, ex).unwrap();
+            s.step(&UniformDense(base), 1e-3).unwrap();
+        };
+        let (a, b) = (run(Drag::spray_default(), &step), run(newton(), &step));
+        assert!(a.0 == b.0 && a.1 == b.1, "density {base}");
+        assert_eq!(a.2, b.2, "density {base}: exchange");
+    }
+    let inside = dense_air(0.05);
+    let step = |s: &mut Spray<f64>, _: &mut waterfall_droplet::Exchange<f64>| {
+        s.step(&inside, 1e-3).unwrap();
+    };
+    let (a, b) = (run(Drag::spray_default(), &step), run(newton(), &step));
+    assert!(a.1 != b.1, "inside the band");
 }
