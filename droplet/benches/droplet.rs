@@ -14,7 +14,8 @@ use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
 use waterfall_droplet::{
-    AirField, Drag, DragLaw, Integrator, Model, NewDrop, Real, Spray, StillAir, nalgebra::Vector3,
+    AirField, AirFns, DeformedDrop, Drag, DragLaw, Integrator, Model, MorrisonTable, NewDrop, Real,
+    Spray, StillAir, nalgebra::Vector3,
 };
 
 const N: usize = 1_000_000;
@@ -173,6 +174,49 @@ fn benches(c: &mut Criterion) {
     );
     // Issues 16 and 17: every drag law against the memory pass, one group, one run.
     bench_drag_laws(c);
+    bench_dense_air(c);
+}
+
+/// [`wind`] with a local air density 1.2 kg/m³ ± 0.03 varying with position (the coupled
+/// cloud grid's case: its moist-air density is 1.15–1.25 kg/m³ in the default scene).
+fn dense_wind() -> impl AirField<f64> {
+    let w = wind::<f64>();
+    AirFns {
+        velocity: move |x: &Vector3<f64>| w.velocity(x),
+        density: |x: &Vector3<f64>| 1.2 + 0.03 * (0.4 * x.x + 0.3 * x.z).sin(),
+    }
+}
+
+/// Group `dense_air`: in [`dense_wind`] (an air field with a local density), f64, exponential
+/// midpoint, dt = 1 ms: [`Drag::spray_default`] (its half step from the density table), the
+/// same law on the Newton path (given as a `Custom` law: the default's step before the density
+/// table), and the constant law, beside the memory pass (at the start and the end).
+fn bench_dense_air(c: &mut Criterion) {
+    let em = Integrator::ExponentialMidpoint;
+    let air = dense_wind();
+    let laws: Vec<(&str, Drag<f64>)> = vec![
+        ("f64/dense_wind/spray_default", Drag::spray_default()),
+        (
+            "f64/dense_wind/newton_path",
+            Drag::Custom(std::sync::Arc::new(DeformedDrop::new(MorrisonTable::new()))),
+        ),
+        ("f64/dense_wind/constant_cr", Drag::constant(0.44).unwrap()),
+    ];
+    let mut group = c.benchmark_group("dense_air");
+    group.throughput(Throughput::Elements(N as u64));
+    group.sample_size(10);
+    memory_pass::<f64>(&mut group, "f64/baseline/memory_pass");
+    for (name, law) in laws {
+        let mut s = spray::<f64>(law, em);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let out = s.step(black_box(&air), 1.0e-3).expect("step");
+                black_box(out);
+            })
+        });
+    }
+    memory_pass::<f64>(&mut group, "f64/baseline/memory_pass_end");
+    group.finish();
 }
 
 /// Every law of [`Drag::all`] (the order of the evidence; the first is [`Drag::spray_default`],
