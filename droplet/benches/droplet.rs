@@ -177,20 +177,22 @@ fn benches(c: &mut Criterion) {
     bench_dense_air(c);
 }
 
-/// [`wind`] with a local air density 1.2 kg/m³ ± 0.03 varying with position (the coupled
-/// cloud grid's case: its moist-air density is 1.15–1.25 kg/m³ in the default scene).
+/// A cheap sheared wind with a local air density 1.2 kg/m³ + 0.005 kg/m⁴ · (z − 5 m) (the
+/// coupled cloud grid's case: its moist-air density is 1.15–1.25 kg/m³ in the default scene),
+/// linear in position so that the field's cost does not hide the drag law's.
 fn dense_wind() -> impl AirField<f64> {
-    let w = wind::<f64>();
     AirFns {
-        velocity: move |x: &Vector3<f64>| w.velocity(x),
-        density: |x: &Vector3<f64>| 1.2 + 0.03 * (0.4 * x.x + 0.3 * x.z).sin(),
+        velocity: |x: &Vector3<f64>| Vector3::new(0.2 * x.z, -0.1 * x.x, 0.0),
+        density: |x: &Vector3<f64>| 1.2 + 0.005 * (x.z - 5.0),
     }
 }
 
 /// Group `dense_air`: in [`dense_wind`] (an air field with a local density), f64, exponential
 /// midpoint, dt = 1 ms: [`Drag::spray_default`] (its half step from the density table), the
 /// same law on the Newton path (given as a `Custom` law: the default's step before the density
-/// table), and the constant law, beside the memory pass (at the start and the end).
+/// table), and the constant law; then the default and the constant law in the same wind without
+/// a local density (the background air's table); beside the memory pass (at the start and the
+/// end).
 fn bench_dense_air(c: &mut Criterion) {
     let em = Integrator::ExponentialMidpoint;
     let air = dense_wind();
@@ -202,6 +204,8 @@ fn bench_dense_air(c: &mut Criterion) {
         ),
         ("f64/dense_wind/constant_cr", Drag::constant(0.44).unwrap()),
     ];
+    // The same wind without a local density (the background air's table).
+    let plain = |x: &Vector3<f64>| Vector3::new(0.2 * x.z, -0.1 * x.x, 0.0);
     let mut group = c.benchmark_group("dense_air");
     group.throughput(Throughput::Elements(N as u64));
     group.sample_size(10);
@@ -211,6 +215,18 @@ fn bench_dense_air(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 let out = s.step(black_box(&air), 1.0e-3).expect("step");
+                black_box(out);
+            })
+        });
+    }
+    for (name, law) in [
+        ("f64/plain_wind/spray_default", Drag::spray_default()),
+        ("f64/plain_wind/constant_cr", Drag::constant(0.44).unwrap()),
+    ] {
+        let mut s = spray::<f64>(law, em);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let out = s.step(black_box(&plain), 1.0e-3).expect("step");
                 black_box(out);
             })
         });
