@@ -17,10 +17,11 @@
 //! The nodes are solved on the exact Morrison formula (not the table) with the deformation
 //! factor 1 + 2.632 y, y = We/24, *not* capped at y = 1, so that C* is smooth across the table;
 //! a drop is looked up only where the cap cannot apply (y at r, an upper bound of y at s, below
-//! 1). Outside the table's range of D and r, above the cap, or in air whose density is not the
-//! background's, the step takes the Newton path (the result of [`crate::Drag::spray_default`]
-//! before the table). Error against the exact Newton solve: see [`SlipTable::MAX_RELATIVE_ERROR`]
-//! and the tests.
+//! 1). In air with a local density in the band of the [`DensityTable`] (0.8 < ρ_a ≤ 1.5
+//! kg/m³), the lookup is in that table instead. Outside the table's range of D and r, above the
+//! cap, or in air of a local density outside the band, the step takes the Newton path (the
+//! result of [`crate::Drag::spray_default`] before the table). Error against the exact Newton
+//! solve: see [`SlipTable::MAX_RELATIVE_ERROR`] and the tests.
 //!
 //! Tables are built once per (h, air, liquid) — about 12,000 nodes, some 9 ms — and
 //! kept in a small process-wide cache ([`for_step`]), so that a run with a constant step builds
