@@ -127,6 +127,15 @@ fn many_drops(law: Drag<f64>, n: usize) -> Spray<f64> {
 /// a block, the unconverged drops finished by the scalar solve) gives the bits of the scalar
 /// solve, at steps from 0.1 ms to 1 s (where most drops need more than the fixed iterations),
 /// in still air (sampled once per block) and in a varying wind (sampled per drop).
+/// The largest |v_a − v_b| / |v_b| over the drops of two sprays of the same drops.
+fn worst_relative_velocity_gap(a: &Spray<f64>, b: &Spray<f64>) -> f64 {
+    a.velocities()
+        .iter()
+        .zip(b.velocities())
+        .map(|(x, y)| (x - y).norm() / y.norm())
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn lane_newton_gives_the_bits_of_the_scalar_solve() {
     let wind = |x: &Vector3<f64>| Vector3::new((3.0 * x.y).sin() * 5.0, x.x * 2.0, -x.z);
@@ -182,12 +191,7 @@ fn spray_default_tracks_the_exact_deformed_morrison_law() {
         a.step(&StillAir, 1e-3).unwrap();
         b.step(&StillAir, 1e-3).unwrap();
     }
-    let worst = a
-        .velocities()
-        .iter()
-        .zip(b.velocities())
-        .map(|(x, y)| (x - y).norm() / y.norm())
-        .fold(0.0, f64::max);
+    let worst = worst_relative_velocity_gap(&a, &b);
     println!("spray_default vs exact deformed Morrison after 200 steps: {worst:e}");
     assert!(worst < 1e-5, "{worst:e}");
 }
@@ -310,12 +314,7 @@ fn spray_default_tracks_the_exact_law_in_air_of_a_local_density() {
             step(&mut a);
             step(&mut b);
         }
-        let worst = a
-            .velocities()
-            .iter()
-            .zip(b.velocities())
-            .map(|(x, y)| (x - y).norm() / y.norm())
-            .fold(0.0, f64::max);
+        let worst = worst_relative_velocity_gap(&a, &b);
         println!("{what}: spray_default vs exact deformed Morrison after 200 steps: {worst:e}");
         assert!(worst < 1e-5, "{what}: {worst:e}");
     };
