@@ -46,6 +46,10 @@ pub struct Subgrid {
     sigma2: Vec<f64>,
     /// T_L per cell (s).
     time: Vec<f64>,
+    /// Scratch of [`Subgrid::update`], kept between steps: cell-centred velocity (m/s) and
+    /// the diagonal of its gradient (1/s).
+    centred: Vec<[f64; 3]>,
+    diagonal: Vec<[f64; 3]>,
 }
 
 impl Subgrid {
@@ -56,6 +60,8 @@ impl Subgrid {
             grid: grid.clone(),
             sigma2: vec![0.0; n],
             time: vec![1.0; n],
+            centred: vec![[0.0; 3]; n],
+            diagonal: vec![[0.0; 3]; n],
         }
     }
 
@@ -71,10 +77,8 @@ impl Subgrid {
         let [nx, ny, nz] = self.grid.dims;
         let h = self.grid.cell_size;
         // Cell-centred velocity.
-        let n = nx * ny * nz;
         let idx = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
-        let mut c = vec![[0.0f64; 3]; n];
-        let mut diag = vec![[0.0f64; 3]; n];
+        let (c, diag) = (&mut self.centred, &mut self.diagonal);
         for k in 0..nz {
             for j in 0..ny {
                 for i in 0..nx {
